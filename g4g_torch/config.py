@@ -7,6 +7,7 @@ whose message names the file, the key and the value.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
@@ -194,7 +195,10 @@ def load_hand_config(path) -> HandConfig:
 
     name = cx.string("name", doc["name"])
     model_rel = cx.string("model", doc["model"])
-    model_path = (path.parent / model_rel).resolve()
+    expanded = os.path.expanduser(os.path.expandvars(model_rel))
+    if "$" in expanded:
+        raise cx.fail("model", model_rel, "names an environment variable that is not set")
+    model_path = (path.parent / expanded).resolve()
     if not model_path.is_file():
         raise cx.fail("model", model_rel, f"model file not found (looked for {model_path.name} beside the config)")
     try:

@@ -12,8 +12,15 @@ __all__ = ["robots_dir", "list_robots", "resolve_robot_config", "reference_dir"]
 
 
 def robots_dir() -> Path:
-    """Folder holding the shipped hands (works for regular and editable installs)."""
-    return Path(str(resources.files("g4g_torch.robots")))
+    """Folder holding the shipped hands.
+
+    Installed (regular or editable) it is the package ``g4g_torch.robots``; from a source
+    tree that was not installed it is ``robots/`` beside the package.
+    """
+    try:
+        return Path(str(resources.files("g4g_torch.robots")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "robots"
 
 
 def list_robots() -> List[str]:

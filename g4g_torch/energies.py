@@ -1,0 +1,429 @@
+"""The paper's objective and constraint terms as pure, batched, differentiable functions.
+
+Section III-C ("Objectives and Constraints") of the paper, with batch dimension B
+first everywhere. Every function takes dtype and device from its inputs; radii may
+be given as tensors, arrays or lists.
+
+=========================  ==========================================================
+function                   paper
+=========================  ==========================================================
+:func:`psi_sphere`         Eq. ``joint_coll_avoid``: ``||p_Rk - p_On|| - r_k``
+:func:`psi_ellipsoid`      Eq. ``link_coll_avoid``: ``||p_Rk1 - p_On|| + ||p_Rk2 - p_On||
+                           - r_{k1,k2}`` with ``r_{k1,k2} = 2A`` (ellipsoid with foci
+                           ``p_Rk1, p_Rk2``, semi-minor axis ``b``, semi-major ``A``)
+:func:`psi`                all ``psi^{k,n}`` and ``psi^{k1,k2,n}`` stacked
+:func:`phi`                Eq. ``collision-indicator``: ``phi = min psi`` (``phi >= 0``
+                           is the collision-free constraint of Player 1 and 2)
+:func:`penetration`,       measures of the violation of ``psi >= 0``
+:func:`penetration_depth`
+:func:`phi_self_pairs`     Eqs. ``self_joint_coll_avoid`` / ``self_link_coll_avoid``
+:func:`phi_self`           Eq. ``self-collision-indicator``
+:func:`J_k`, :func:`J`     Eq. ``grasp-objective``
+:func:`s_R`, :func:`s_O`   Eqs. ``squash1`` / ``squash2`` (box constraints by sigmoid)
+=========================  ==========================================================
+
+Robot collision geometry: K spheres (centre ``c_k``, radius ``r_k``) and L
+ellipsoids of revolution, one per link, given by their two foci ``f0, f1`` (the
+link's end points) and semi-minor axis ``b``. A point ``p`` is inside ellipsoid l
+when ``|p - f0| + |p - f1| < 2A`` with ``A = sqrt(b^2 + c^2)``, ``c = |f1 - f0|/2``.
+
+Distances use a safe Euclidean norm, ``sqrt(clamp(sum of squares, min=tiny))``
+(``tiny`` = smallest normal number of the dtype), so gradients are finite (zero) at
+coincident points.
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence, Union
+
+import torch
+from torch import Tensor
+
+__all__ = [
+    "NO_PAIRS_VALUE",
+    "safe_norm",
+    "psi_sphere",
+    "ellipsoid_semi_major",
+    "psi_ellipsoid",
+    "psi",
+    "phi",
+    "penetration",
+    "penetration_depth",
+    "phi_self_pairs",
+    "phi_self",
+    "J_k",
+    "J",
+    "s_R",
+    "s_R_inv",
+    "s_O",
+    "s_O_inv",
+]
+
+#: Value returned by :func:`phi` / :func:`phi_self` when there are no pairs at all
+#: (nothing can collide, so the constraint ``>= 0`` holds with margin).
+NO_PAIRS_VALUE = 1.0
+
+TensorLike = Union[Tensor, Sequence[float], float]
+
+
+def safe_norm(x: Tensor, dim: int = -1, keepdim: bool = False) -> Tensor:
+    """Euclidean norm ``sqrt(clamp(sum x^2, min=tiny))``: never NaN, zero grad at 0.
+
+    Args:
+        x: (..., D, ...) tensor.
+        dim: dimension to reduce.
+        keepdim: keep the reduced dimension.
+
+    Returns:
+        ``x`` with ``dim`` reduced.
+    """
+    tiny = torch.finfo(x.dtype).tiny
+    return torch.sqrt(torch.clamp((x * x).sum(dim, keepdim=keepdim), min=tiny))
+
+
+def _like(value: TensorLike, ref: Tensor) -> Tensor:
+    """``value`` as a tensor with the dtype and device of ``ref``."""
+    return torch.as_tensor(value, dtype=ref.dtype, device=ref.device)
+
+
+def _batched_points(points: Tensor, batch: int) -> Tensor:
+    """(B, N, 3) view of ``points`` given as (B, N, 3) or (N, 3)."""
+    return points.expand(batch, *points.shape[-2:]) if points.dim() == 2 else points
+
+
+def _distances(a: Tensor, b: Tensor) -> Tensor:
+    """Pairwise safe distances: a (B, M, 3), b (B, N, 3) -> (B, M, N)."""
+    return safe_norm(a[:, :, None, :] - b[:, None, :, :])
+
+
+def psi_sphere(centres: Tensor, radii: TensorLike, points: Tensor) -> Tensor:
+    """Sphere clearance ``psi^{k,n} = ||c_k - p_n|| - r_k`` (Eq. joint_coll_avoid).
+
+    Args:
+        centres: (B, K, 3) robot points (sphere centres).
+        radii: (K,) or (B, K) thresholds ``r_k``.
+        points: (B, N, 3) object points (or (N, 3), shared).
+
+    Returns:
+        (B, K, N); negative where ``p_n`` is inside sphere k.
+    """
+    points = _batched_points(points, centres.shape[0])
+    return _distances(centres, points) - _like(radii, centres)[..., None]
+
+
+def ellipsoid_semi_major(foci: Tensor, radii: TensorLike) -> Tensor:
+    """Semi-major axis ``A = sqrt(b^2 + c^2)`` with ``c = |f1 - f0| / 2``.
+
+    Args:
+        foci: (B, L, 2, 3) the two foci (link end points) of each ellipsoid.
+        radii: (L,) or (B, L) semi-minor axes ``b``.
+
+    Returns:
+        (B, L).
+    """
+    half_focal = 0.5 * safe_norm(foci[:, :, 1] - foci[:, :, 0])
+    b = _like(radii, foci)
+    return torch.sqrt(b * b + half_focal * half_focal)
+
+
+def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor) -> Tensor:
+    """Link clearance ``|p - f0| + |p - f1| - 2A`` (Eq. link_coll_avoid, r_{k1,k2} = 2A).
+
+    Args:
+        foci: (B, L, 2, 3) foci of each link ellipsoid.
+        radii: (L,) or (B, L) semi-minor axes ``b``.
+        points: (B, N, 3) object points (or (N, 3), shared).
+
+    Returns:
+        (B, L, N); negative where ``p_n`` is inside ellipsoid l. The value is in
+        units of length but is not the Euclidean distance to the surface.
+    """
+    points = _batched_points(points, foci.shape[0])
+    d0 = _distances(foci[:, :, 0], points)
+    d1 = _distances(foci[:, :, 1], points)
+    return d0 + d1 - 2.0 * ellipsoid_semi_major(foci, radii)[..., None]
+
+
+def psi(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+) -> Tensor:
+    """All robot-object clearances, spheres first (Eqs. joint/link_coll_avoid).
+
+    Args:
+        centres: (B, K, 3) sphere centres; K may be 0, or None for no spheres.
+        sphere_radii: (K,) or (B, K).
+        foci: (B, L, 2, 3) ellipsoid foci; L may be 0, or None for no ellipsoids.
+        ellipsoid_radii: (L,) or (B, L) semi-minor axes.
+        points: (B, N, 3) object points.
+
+    Returns:
+        (B, K*N + L*N): ``psi_sphere`` flattened (k major, n minor), then
+        ``psi_ellipsoid`` flattened (l major, n minor).
+    """
+    parts = [points.new_zeros(points.shape[0], 0)]
+    if centres is not None:
+        parts.append(psi_sphere(centres, sphere_radii, points).flatten(1))
+    if foci is not None:
+        parts.append(psi_ellipsoid(foci, ellipsoid_radii, points).flatten(1))
+    return torch.cat(parts, 1)
+
+
+def _min_pairs(values: Tensor, smooth: Optional[float]) -> Tensor:
+    """(B, M) -> (B,): hard min, or smooth min ``-tau logsumexp(-x / tau)``.
+
+    With M = 0 returns ``NO_PAIRS_VALUE`` (still attached to the autograd graph).
+    The smooth min is a lower bound of the hard min, tighter than ``tau * log M``.
+    """
+    if values.shape[-1] == 0:
+        return values.sum(-1) + NO_PAIRS_VALUE
+    if smooth is None:
+        return values.amin(-1)
+    if smooth <= 0:
+        raise ValueError(f"smooth must be > 0 or None, got {smooth}")
+    return -smooth * torch.logsumexp(-values / smooth, dim=-1)
+
+
+def phi(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+    smooth: Optional[float] = None,
+) -> Tensor:
+    """Collision indicator ``phi = min psi`` (Eq. collision-indicator); ``>= 0`` is free.
+
+    Args:
+        centres, sphere_radii, foci, ellipsoid_radii, points: as in :func:`psi`.
+        smooth: None for the hard min, or ``tau > 0`` for the smooth min
+            ``-tau * logsumexp(-psi / tau)`` (<= hard min, equal as tau -> 0).
+
+    Returns:
+        (B,). ``NO_PAIRS_VALUE`` when K*N + L*N = 0.
+    """
+    return _min_pairs(psi(centres, sphere_radii, foci, ellipsoid_radii, points), smooth)
+
+
+def penetration(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+) -> Tensor:
+    """Total violation of ``psi >= 0``: ``sum over pairs of relu(-psi)``.
+
+    Args: as in :func:`psi`.
+
+    Returns:
+        (B,); zero iff every pair is collision-free.
+    """
+    return torch.relu(-psi(centres, sphere_radii, foci, ellipsoid_radii, points)).sum(-1)
+
+
+def penetration_depth(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+) -> Tensor:
+    """Worst violation ``relu(-phi)`` with the hard min.
+
+    Args: as in :func:`psi`.
+
+    Returns:
+        (B,).
+    """
+    return torch.relu(-phi(centres, sphere_radii, foci, ellipsoid_radii, points))
+
+
+def _as_pairs(pairs: Optional[Tensor], ref: Tensor) -> Tensor:
+    """(P, 2) long index pairs on ``ref``'s device; None -> (0, 2)."""
+    if pairs is None:
+        return torch.zeros(0, 2, dtype=torch.long, device=ref.device)
+    return torch.as_tensor(pairs, dtype=torch.long, device=ref.device).reshape(-1, 2)
+
+
+def _sphere_sphere(centres: Tensor, radii: Tensor, pairs: Tensor) -> Tensor:
+    """``||c_i - c_j|| - (r_i + r_j)`` for pairs (P, 2) -> (B, P)."""
+    i, j = pairs[:, 0], pairs[:, 1]
+    dist = safe_norm(centres[:, i] - centres[:, j])
+    return dist - (radii.index_select(-1, i) + radii.index_select(-1, j))
+
+
+def _ellipsoid_sphere(
+    foci: Tensor, ellipsoid_radii: TensorLike, centres: Tensor, radii: Tensor, pairs: Tensor
+) -> Tensor:
+    """``|c_k - f0_l| + |c_k - f1_l| - 2A_l - 2 r_k`` for pairs (l, k) (Q, 2) -> (B, Q)."""
+    l, k = pairs[:, 0], pairs[:, 1]
+    f = foci[:, l]  # (B, Q, 2, 3)
+    c = centres[:, k]  # (B, Q, 3)
+    sum_dist = safe_norm(c - f[:, :, 0]) + safe_norm(c - f[:, :, 1])
+    semi_major = ellipsoid_semi_major(foci, ellipsoid_radii).index_select(-1, l)
+    return sum_dist - 2.0 * semi_major - 2.0 * radii.index_select(-1, k)
+
+
+def phi_self_pairs(
+    centres: Tensor,
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    sphere_pairs: Optional[Tensor],
+    ellipsoid_sphere_pairs: Optional[Tensor],
+) -> Tensor:
+    """Self-collision clearances (Eqs. self_joint_coll_avoid / self_link_coll_avoid).
+
+    * sphere-sphere pair ``(i, j)``: ``||c_i - c_j|| - (r_i + r_j)``;
+    * ellipsoid-sphere pair ``(l, k)``: ``|c_k - f0_l| + |c_k - f1_l| - 2A_l - 2 r_k``.
+
+    The ellipsoid term inflates the ellipsoid's focal-sum threshold by ``2 r_k``.
+    This is conservative: the focal sum is 2-Lipschitz in the point, so a value
+    ``>= 0`` guarantees that no point of sphere k lies inside ellipsoid l, while a
+    negative value does not always mean they overlap.
+
+    Args:
+        centres: (B, K, 3) sphere centres.
+        sphere_radii: (K,) or (B, K).
+        foci: (B, L, 2, 3) ellipsoid foci (may be None when there are no
+            ellipsoid-sphere pairs).
+        ellipsoid_radii: (L,) or (B, L) semi-minor axes.
+        sphere_pairs: (P, 2) long, sphere indices ``(i, j)``; None or empty for none.
+        ellipsoid_sphere_pairs: (Q, 2) long, ``(ellipsoid l, sphere k)``; None or
+            empty for none. Pair lists are chosen by the caller (e.g. excluding
+            adjacent bodies).
+
+    Returns:
+        (B, P + Q): sphere-sphere values first, then ellipsoid-sphere values.
+    """
+    radii = _like(sphere_radii, centres)
+    sphere_pairs = _as_pairs(sphere_pairs, centres)
+    ell_pairs = _as_pairs(ellipsoid_sphere_pairs, centres)
+    parts = [_sphere_sphere(centres, radii, sphere_pairs)]
+    if ell_pairs.shape[0] > 0:
+        parts.append(_ellipsoid_sphere(foci, ellipsoid_radii, centres, radii, ell_pairs))
+    return torch.cat(parts, -1)
+
+
+def phi_self(
+    centres: Tensor,
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    sphere_pairs: Optional[Tensor],
+    ellipsoid_sphere_pairs: Optional[Tensor],
+    smooth: Optional[float] = None,
+) -> Tensor:
+    """Self-collision indicator ``phi_self = min psi_self`` (Eq. self-collision-indicator).
+
+    Args:
+        centres, sphere_radii, foci, ellipsoid_radii, sphere_pairs,
+        ellipsoid_sphere_pairs: as in :func:`phi_self_pairs`.
+        smooth: None for the hard min, ``tau > 0`` for the smooth min.
+
+    Returns:
+        (B,); ``>= 0`` means no self-collision. When there are no pairs at all it is
+        ``NO_PAIRS_VALUE`` (1.0) for every sample, with zero gradient.
+    """
+    values = phi_self_pairs(
+        centres, sphere_radii, foci, ellipsoid_radii, sphere_pairs, ellipsoid_sphere_pairs
+    )
+    return _min_pairs(values, smooth)
+
+
+def J_k(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:
+    """Per-contact term ``J_k = max(min_n ||p'_k - p_n|| - r'_k, 0)``.
+
+    Args:
+        contacts: (B, K', 3) designated robot points (fingertips).
+        contact_radii: (K',) or (B, K') contact thresholds ``r'_k``.
+        points: (B, N, 3) object points (or (N, 3), shared), N >= 1.
+
+    Returns:
+        (B, K').
+    """
+    points = _batched_points(points, contacts.shape[0])
+    nearest = _distances(contacts, points).amin(-1)
+    return torch.relu(nearest - _like(contact_radii, contacts))
+
+
+def J(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:
+    """Grasp objective ``J = 1/2 sum_k J_k^2`` (Eq. grasp-objective).
+
+    Args: as in :func:`J_k`.
+
+    Returns:
+        (B,); zero iff every contact point is within ``r'_k`` of some object point.
+    """
+    jk = J_k(contacts, contact_radii, points)
+    return 0.5 * (jk * jk).sum(-1)
+
+
+def s_R(omega: Tensor, lower: TensorLike, upper: TensorLike) -> Tensor:
+    """Robot state squash ``x = (upper - lower) sigmoid(omega) + lower`` (Eq. squash1).
+
+    Evaluated as ``torch.lerp(lower, upper, sigmoid(omega))`` (the same function),
+    which stays within ``[lower, upper]`` under rounding when the sigmoid saturates.
+
+    Args:
+        omega: (B, D) unconstrained variables.
+        lower, upper: (D,) (or broadcastable) bounds, ``lower < upper``.
+
+    Returns:
+        (B, D) in ``(lower, upper)`` (the bounds themselves once the sigmoid
+        saturates in floating point).
+    """
+    lo, hi = _like(lower, omega), _like(upper, omega)
+    weight = torch.sigmoid(omega)
+    return torch.lerp(lo.expand_as(weight), hi.expand_as(weight), weight)
+
+
+def s_R_inv(x: Tensor, lower: TensorLike, upper: TensorLike, clamp: float = 1e-6) -> Tensor:
+    """Inverse of :func:`s_R`: ``logit((x - lower) / (upper - lower))``.
+
+    ``x`` is first clamped into the open interval: its normalised value
+    ``(x - lower) / (upper - lower)`` is clamped to ``[clamp, 1 - clamp]``.
+
+    Args:
+        x: (B, D) values.
+        lower, upper: (D,) bounds.
+        clamp: margin in normalised units, in (0, 0.5).
+
+    Returns:
+        (B, D) finite ``omega`` with ``s_R(omega) == x`` for x inside the margin.
+    """
+    lo, hi = _like(lower, x), _like(upper, x)
+    unit = torch.clamp((x - lo) / (hi - lo), clamp, 1.0 - clamp)
+    return torch.logit(unit)
+
+
+def s_O(omega: Tensor, eps: TensorLike) -> Tensor:
+    """Object twist squash ``delta = 2 eps sigmoid(omega) - eps`` (Eq. squash2).
+
+    Args:
+        omega: (B, 6) unconstrained variables.
+        eps: (6,) positive twist bounds (rotation first, then translation).
+
+    Returns:
+        (B, 6) in ``(-eps, eps)``.
+    """
+    e = _like(eps, omega)
+    return s_R(omega, -e, e)
+
+
+def s_O_inv(delta: Tensor, eps: TensorLike, clamp: float = 1e-6) -> Tensor:
+    """Inverse of :func:`s_O`, clamping ``delta`` into ``(-eps, eps)`` as in :func:`s_R_inv`.
+
+    Args:
+        delta: (B, 6) twists.
+        eps: (6,) positive bounds.
+        clamp: margin in normalised units.
+
+    Returns:
+        (B, 6).
+    """
+    e = _like(eps, delta)
+    return s_R_inv(delta, -e, e, clamp)

@@ -1,0 +1,265 @@
+"""Rigid-body maps: the se(3)/so(3) exponential and rotation conversions.
+
+The object transformation of the paper (Eq. ``obj_tsfmt``) is a twist
+``delta = [omega, v]`` in se(3): ``omega`` (rad, 3) is the rotation part and
+comes FIRST, ``v`` (m, 3) is the translation part. :func:`se3_exp` maps it to a
+4x4 homogeneous transform ``exp(hat(delta))``.
+
+All functions are batched (batch first), differentiable, and take their dtype and
+device from their inputs.
+
+Small angles
+------------
+The closed forms of the exponential contain ``sin(t)/t``, ``(1-cos t)/t^2`` and
+``(t - sin t)/t^3`` with ``t = |omega|``. Below ``SMALL_ANGLE`` these are replaced
+by their Taylor series (accurate to float64 precision there), chosen with
+``torch.where`` on a "safe" angle so that neither branch yields NaN values or NaN
+gradients, including at exactly ``omega = 0``. The switch sits well above 1e-4
+because ``(t - sin t)/t^3`` loses precision to cancellation as ``t`` shrinks
+(relative error about ``6 * eps / t^2``); at 0.25 that is ~1e-14 in float64 and
+~1e-5 in float32.
+"""
+from __future__ import annotations
+
+import torch
+from torch import Tensor
+
+__all__ = [
+    "SMALL_ANGLE",
+    "so3_hat",
+    "so3_exp",
+    "se3_exp",
+    "transform_points",
+    "euler_xyz_to_matrix",
+    "matrix_to_quaternion",
+    "quaternion_to_matrix",
+]
+
+#: Rotation angle (rad) below which Taylor series replace the closed forms.
+SMALL_ANGLE = 0.25
+
+_N_TAYLOR = 6  # terms in x = t^2; the first dropped term is below 1e-16 at SMALL_ANGLE
+
+
+def _taylor(x: Tensor, first_factorial: int) -> Tensor:
+    """Evaluate ``sum_n (-x)^n / (2n + first_factorial)!`` for n < _N_TAYLOR.
+
+    ``first_factorial`` = 1, 2, 3 gives the series of ``sin(t)/t``,
+    ``(1-cos t)/t^2`` and ``(t - sin t)/t^3`` with ``x = t^2``. Shape of ``x`` is kept.
+    """
+    coeffs = []
+    fact = 1.0
+    for k in range(1, first_factorial + 2 * _N_TAYLOR):
+        fact *= k
+        if k >= first_factorial and (k - first_factorial) % 2 == 0:
+            n = (k - first_factorial) // 2
+            coeffs.append((-1.0) ** n / fact)
+    out = torch.full_like(x, coeffs[-1])
+    for c in reversed(coeffs[:-1]):  # Horner in x
+        out = out * x + c
+    return out
+
+
+def _so3_coefficients(omega: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+    """Coefficients of the so(3)/se(3) exponential.
+
+    Args:
+        omega: (..., 3) rotation vectors.
+
+    Returns:
+        ``(a, b, c)``, each (...,): ``sin t / t``, ``(1 - cos t)/t^2`` and
+        ``(t - sin t)/t^3`` with ``t = |omega|``, NaN-free in value and gradient.
+    """
+    theta2 = (omega * omega).sum(-1)
+    small = theta2 < SMALL_ANGLE**2
+    theta = torch.sqrt(torch.where(small, torch.ones_like(theta2), theta2))
+    a_exact = torch.sin(theta) / theta
+    half_sinc = torch.sin(0.5 * theta) / (0.5 * theta)
+    b_exact = 0.5 * half_sinc * half_sinc  # (1 - cos t)/t^2 without cancellation
+    c_exact = (1.0 - a_exact) / (theta * theta)
+    x = torch.where(small, theta2, torch.zeros_like(theta2))
+    a = torch.where(small, _taylor(x, 1), a_exact)
+    b = torch.where(small, _taylor(x, 2), b_exact)
+    c = torch.where(small, _taylor(x, 3), c_exact)
+    return a, b, c
+
+
+def so3_hat(omega: Tensor) -> Tensor:
+    """Skew-symmetric matrix ``[omega]_x`` with ``[omega]_x u = omega x u``.
+
+    Args:
+        omega: (..., 3).
+
+    Returns:
+        (..., 3, 3).
+    """
+    x, y, z = omega.unbind(-1)
+    zero = torch.zeros_like(x)
+    rows = [
+        torch.stack([zero, -z, y], -1),
+        torch.stack([z, zero, -x], -1),
+        torch.stack([-y, x, zero], -1),
+    ]
+    return torch.stack(rows, -2)
+
+
+def _eye_like(w: Tensor) -> Tensor:
+    """Identity broadcastable against (..., 3, 3) tensor ``w``."""
+    return torch.eye(3, dtype=w.dtype, device=w.device).expand_as(w)
+
+
+def so3_exp(omega: Tensor) -> Tensor:
+    """Rodrigues' formula ``R = I + a W + b W^2`` with ``W = hat(omega)``.
+
+    Args:
+        omega: (B, 3) rotation vectors (axis * angle, rad).
+
+    Returns:
+        (B, 3, 3) rotation matrices.
+    """
+    a, b, _ = _so3_coefficients(omega)
+    w = so3_hat(omega)
+    w2 = w @ w
+    return _eye_like(w) + a[..., None, None] * w + b[..., None, None] * w2
+
+
+def se3_exp(delta: Tensor) -> Tensor:
+    """Exponential map of a twist, ``exp(hat(delta))``.
+
+    ``R = I + a W + b W^2`` and ``t = (I + b W + c W^2) v``.
+
+    Args:
+        delta: (B, 6) twists ``[omega (rad, 3), v (m, 3)]``, rotation first.
+
+    Returns:
+        (B, 4, 4) homogeneous transforms.
+    """
+    omega, v = delta[..., :3], delta[..., 3:]
+    a, b, c = _so3_coefficients(omega)
+    w = so3_hat(omega)
+    w2 = w @ w
+    eye = _eye_like(w)
+    rot = eye + a[..., None, None] * w + b[..., None, None] * w2
+    jac = eye + b[..., None, None] * w + c[..., None, None] * w2
+    trans = (jac @ v[..., None])[..., 0]
+    top = torch.cat([rot, trans[..., None]], -1)
+    bottom = torch.zeros_like(top[..., :1, :])
+    bottom[..., 0, 3] = 1.0
+    return torch.cat([top, bottom], -2)
+
+
+def transform_points(transform: Tensor, points: Tensor) -> Tensor:
+    """Apply homogeneous transforms to point sets, ``R p + t``.
+
+    Args:
+        transform: (B, 4, 4).
+        points: (B, N, 3), or (N, 3) shared by every transform.
+
+    Returns:
+        (B, N, 3).
+    """
+    rot = transform[..., :3, :3]
+    trans = transform[..., :3, 3]
+    return points @ rot.transpose(-1, -2) + trans[..., None, :]
+
+
+def _axis_rotation(angle: Tensor, axis: int) -> Tensor:
+    """Rotation by ``angle`` (...,) about coordinate axis 0, 1 or 2 -> (..., 3, 3)."""
+    cos, sin = torch.cos(angle), torch.sin(angle)
+    one, zero = torch.ones_like(angle), torch.zeros_like(angle)
+    if axis == 0:
+        rows = [[one, zero, zero], [zero, cos, -sin], [zero, sin, cos]]
+    elif axis == 1:
+        rows = [[cos, zero, sin], [zero, one, zero], [-sin, zero, cos]]
+    else:
+        rows = [[cos, -sin, zero], [sin, cos, zero], [zero, zero, one]]
+    return torch.stack([torch.stack(r, -1) for r in rows], -2)
+
+
+def euler_xyz_to_matrix(euler: Tensor) -> Tensor:
+    """Intrinsic 'XYZ' Euler angles to rotation, ``R = Rx(a) Ry(b) Rz(c)``.
+
+    Same convention as ``scipy.spatial.transform.Rotation.from_euler('XYZ', ...)``.
+
+    Args:
+        euler: (B, 3) angles ``(a, b, c)`` in rad.
+
+    Returns:
+        (B, 3, 3).
+    """
+    a, b, c = euler.unbind(-1)
+    return _axis_rotation(a, 0) @ _axis_rotation(b, 1) @ _axis_rotation(c, 2)
+
+
+def _safe_unit(q: Tensor) -> Tensor:
+    """Normalise along the last dim with a NaN-free norm; shape kept."""
+    tiny = torch.finfo(q.dtype).tiny
+    return q / torch.sqrt(torch.clamp((q * q).sum(-1, keepdim=True), min=tiny))
+
+
+def quaternion_to_matrix(quat: Tensor) -> Tensor:
+    """Quaternion (w, x, y, z) to rotation matrix; the input is normalised first.
+
+    Args:
+        quat: (B, 4) wxyz, any non-zero norm.
+
+    Returns:
+        (B, 3, 3).
+    """
+    w, x, y, z = _safe_unit(quat).unbind(-1)
+    rows = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
+    return torch.stack([torch.stack(r, -1) for r in rows], -2)
+
+
+def _sqrt_positive_part(x: Tensor) -> Tensor:
+    """``sqrt(max(x, 0))`` with zero (not infinite) gradient where ``x <= 0``."""
+    pos = x > 0
+    return torch.where(pos, torch.sqrt(torch.where(pos, x, torch.ones_like(x))), torch.zeros_like(x))
+
+
+def matrix_to_quaternion(matrix: Tensor) -> Tensor:
+    """Rotation matrix to unit quaternion (w, x, y, z) with ``w >= 0``.
+
+    Builds the four candidate quaternions (one per largest diagonal combination)
+    and keeps the best conditioned one, so it is stable for every rotation.
+
+    Args:
+        matrix: (B, 3, 3) rotation matrices.
+
+    Returns:
+        (B, 4) wxyz, unit norm, sign chosen so that ``w >= 0``.
+    """
+    m = matrix
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    q_abs = _sqrt_positive_part(
+        torch.stack(
+            [
+                1 + m00 + m11 + m22,
+                1 + m00 - m11 - m22,
+                1 - m00 + m11 - m22,
+                1 - m00 - m11 + m22,
+            ],
+            -1,
+        )
+    )
+    q0, q1, q2, q3 = q_abs.unbind(-1)
+    candidates = torch.stack(
+        [
+            torch.stack([q0 * q0, m21 - m12, m02 - m20, m10 - m01], -1),
+            torch.stack([m21 - m12, q1 * q1, m10 + m01, m02 + m20], -1),
+            torch.stack([m02 - m20, m10 + m01, q2 * q2, m12 + m21], -1),
+            torch.stack([m10 - m01, m20 + m02, m21 + m12, q3 * q3], -1),
+        ],
+        -2,
+    )  # (..., 4 candidates, 4 components)
+    candidates = candidates / (2.0 * torch.clamp(q_abs, min=0.1)[..., None])
+    best = q_abs.argmax(-1)[..., None, None].expand(*q_abs.shape[:-1], 1, 4)
+    quat = _safe_unit(torch.gather(candidates, -2, best)[..., 0, :])
+    sign = torch.where(quat[..., :1] < 0, -torch.ones_like(quat[..., :1]), torch.ones_like(quat[..., :1]))
+    return quat * sign

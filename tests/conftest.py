@@ -1,0 +1,40 @@
+"""Shared fixtures. Tests that need the reference models or datasets skip when absent."""
+import os
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def pytest_configure(config):
+    random.seed(0)
+    np.random.seed(0)
+    torch.manual_seed(0)
+
+
+def _reference_dir():
+    env = os.environ.get("G4G_REFERENCE_DIR")
+    if env:
+        return Path(env) if Path(env).is_dir() else None
+    cand = REPO.parent / "shared"
+    return cand if cand.is_dir() else None
+
+
+@pytest.fixture(scope="session")
+def reference_dir():
+    """The reference folder (hand models, datasets); skips the test when absent."""
+    d = _reference_dir()
+    if d is None:
+        pytest.skip("reference folder absent: set G4G_REFERENCE_DIR or place 'shared/' beside the checkout")
+    return d
+
+
+@pytest.fixture(scope="session")
+def shipped_robots():
+    from g4g_torch.robots_registry import list_robots
+
+    return list_robots()

@@ -1,0 +1,79 @@
+"""Smoke tests of the g4g command line: JSON on stdout only, clear errors, exit codes."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).parent
+
+
+def g4g(*args, check=True):
+    r = subprocess.run([sys.executable, "-m", "g4g_torch.cli", *args], capture_output=True, text=True,
+                       timeout=600)
+    if check and r.returncode != 0:
+        raise AssertionError(f"g4g {' '.join(args)} exited {r.returncode}\n{r.stderr}")
+    return r
+
+
+def test_robots_json():
+    rows = json.loads(g4g("robots", "--json").stdout)
+    names = {r["name"]: r for r in rows}
+    assert {"barrett", "allegro", "shadow", "leap"} <= set(names)
+    for r in rows:
+        assert set(r) >= {"name", "dof", "joint_names", "source"}
+        assert r["dof"] == len(r["joint_names"])
+    assert names["shadow"]["dof"] == 24
+
+
+def test_objects_json():
+    rows = json.loads(g4g("objects", "--json").stdout)
+    assert len(rows) >= 12
+    for r in rows:
+        assert set(r) >= {"name", "extents_m", "volume_m3"}
+        assert len(r["extents_m"]) == 3 and r["volume_m3"] > 0
+
+
+def test_robots_check_json_user_config():
+    r = g4g("robots", "check", str(HERE / "data" / "mimic_arm.yaml"), "--json", "--fk-samples", "50",
+            "--coverage-samples", "500", check=False)
+    doc = json.loads(r.stdout)  # exactly one JSON document
+    for k in ("fk_max_error_m", "reference_max_error_mm", "reference_max_error_rad", "coverage", "max_gap_m"):
+        assert k in doc
+    assert doc["fk_max_error_m"] < 1e-5
+    assert doc["reference_max_error_mm"] is None
+    # the toy URDF carries no collision geometry, so coverage is trivially full
+    assert r.returncode == (0 if doc["ok"] else 1)
+
+
+@pytest.mark.parametrize("name", ["barrett"])
+def test_robots_check_shipped(name):
+    r = g4g("robots", "check", name, "--json", "--fk-samples", "100", "--coverage-samples", "3000", check=False)
+    doc = json.loads(r.stdout)
+    assert doc["ok"], doc["failures"]
+    assert r.returncode == 0
+
+
+def test_robots_show_png(tmp_path):
+    out = tmp_path / "hand.png"
+    g4g("robots", "show", "allegro", "--out", str(out))
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10000
+    assert not list(tmp_path.glob(".tmp_*"))
+
+
+def test_unknown_robot_is_a_clear_error():
+    r = g4g("robots", "check", "r2d2", check=False)
+    assert r.returncode == 2
+    assert "unknown robot 'r2d2'" in r.stderr and "allegro" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert r.stdout == ""
+
+
+def test_bad_config_is_a_clear_error(tmp_path):
+    p = tmp_path / "config.yaml"
+    p.write_text("name: x\nmodel: nothere.xml\ncontacts: []\n")
+    r = g4g("robots", "check", str(p), "--json", check=False)
+    assert r.returncode == 2 and "config.yaml" in r.stderr and "nothere.xml" in r.stderr
+    assert "Traceback" not in r.stderr
