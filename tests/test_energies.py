@@ -92,7 +92,7 @@ def test_psi_ellipsoid_surface_of_posed_ellipsoid(gen):
     surface = transform_points(T, local)
     foci = transform_points(T, _t([[-c, 0.0, 0.0], [c, 0.0, 0.0]]))[:, None]  # (1, 1, 2, 3)
     out = E.psi_ellipsoid(foci, _t([b]), surface)
-    torch.testing.assert_close(out, torch.zeros(1, 1, 50, dtype=DT), atol=1e-13, rtol=0)
+    torch.testing.assert_close(out, torch.zeros(1, 1, 50, dtype=DT), atol=1e-10, rtol=0)
     inner = transform_points(T, 0.9 * local)
     outer = transform_points(T, 1.1 * local)
     assert (E.psi_ellipsoid(foci, _t([b]), inner) < 0).all()

@@ -1,0 +1,129 @@
+"""A batched augmented-Lagrangian solver whose inner problems torch.optim.LBFGS solves.
+
+B independent problems share one L-BFGS through a summed objective (one line search and one
+stop test for all of them), so per-sample state is kept here: the multipliers ``mu`` (B, P),
+the penalties ``rho`` (B,), the convergence masks and the best iterate of each sample.
+
+For inequality constraints ``C(w) <= 0`` the caller supplies ``g = max(C, 0)`` (B, P), and
+
+    L_rho = f + mu . g + rho / 2 * g . g                          (paper Sec. IV-A)
+
+with ``mu_0 = 0``, ``rho_0 = 1``; after each inner solve ``mu <- mu + rho * g`` and
+``rho <- rho_factor * rho`` (capped at ``rho_max``). A sample stops when its violation
+``max(g)`` falls below ``tol``, when the relative improvement of the violation falls below
+``rel_improvement`` (tested from outer step ``min_outer`` on: at rho = 1 the penalty is too
+small against millimetre-scale violations to move them, so an early test would stop every
+sample at once), or after ``max_outer`` outer steps.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional, Tuple
+
+import torch
+from torch import Tensor
+
+__all__ = ["ALSettings", "ALResult", "augmented_lagrangian"]
+
+
+@dataclass(frozen=True)
+class ALSettings:
+    tol: float = 1e-5  #: violation tolerance (C_tol or phi_tol), in the constraint's units (m)
+    rel_improvement: float = 1e-2  #: stop when the violation improves by less than this fraction
+    max_outer: int = 100  #: W1 / W2
+    rho0: float = 1.0  #: initial penalty
+    rho_factor: float = 10.0  #: penalty growth per outer step
+    rho_max: float = 1e8  #: numerical cap on the penalty
+    inner_iters: int = 30  #: L-BFGS iterations per inner solve
+    history_size: int = 10  #: L-BFGS memory
+    min_outer: int = 4  #: outer steps (rho grown to rho0 * factor^(min_outer-1)) before the
+    #: relative-improvement test applies, so that a still-small penalty does not stop a sample
+
+
+@dataclass
+class ALResult:
+    omega: Tensor  #: (B, D) solution (the best iterate of each sample)
+    f: Tensor  #: (B,) objective at the solution
+    violation: Tensor  #: (B,) max constraint violation at the solution
+    outer_steps: Tensor  #: (B,) outer steps taken
+    mu_norm: Tensor  #: (B,) |mu| at the end
+    rho: Tensor  #: (B,) penalty at the end
+    fevals: int  #: objective evaluations (whole batch)
+
+
+ObjectiveFn = Callable[[Tensor], Tuple[Tensor, Tensor]]
+
+
+def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
+                         active: Optional[Tensor] = None, f_min: Optional[float] = None) -> ALResult:
+    """Minimise f(w) subject to g(w) = 0 (g >= 0 are the clipped violations), per sample.
+
+    Args:
+        fn: w (B, D) -> (f (B,), g (B, P)) with g >= 0.
+        omega0: (B, D) start.
+        settings: tolerances and schedule.
+        active: (B,) bool, samples to solve (others are returned unchanged).
+        f_min: a known lower bound of f (0 for J); a sample that starts feasible at f = f_min
+            has nothing to do and is skipped.
+    Returns:
+        :class:`ALResult`.
+    """
+    B = omega0.shape[0]
+    dev, dt = omega0.device, omega0.dtype
+    omega = omega0.detach().clone()
+    with torch.no_grad():
+        f0, g0 = fn(omega)
+    P = g0.shape[1]
+    mu = torch.zeros(B, P, dtype=dt, device=dev)
+    rho = torch.full((B,), settings.rho0, dtype=dt, device=dev)
+    running = torch.ones(B, dtype=torch.bool, device=dev) if active is None else active.clone()
+    steps = torch.zeros(B, dtype=torch.long, device=dev)
+    viol = g0.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
+    best_omega, best_f, best_v = omega.clone(), f0.detach().clone(), viol.clone()
+    fevals = 0
+    if f_min is not None:  # feasible and at the lower bound of f: nothing to do
+        running &= ~((viol < settings.tol) & (f0 <= f_min))
+    for k in range(settings.max_outer):
+        if not bool(running.any()):
+            break
+        w = omega.clone().requires_grad_(True)
+        opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
+                                line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
+        weight = running.to(dt)
+        mu_k, rho_k = mu, rho
+
+        def closure():
+            nonlocal fevals
+            opt.zero_grad()
+            f, g = fn(w)
+            L = f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)
+            loss = (weight * L).sum()
+            loss.backward()
+            fevals += 1
+            return loss
+
+        opt.step(closure)
+        with torch.no_grad():
+            w_new = torch.where(running.unsqueeze(1), w.detach(), omega)
+            bad = ~torch.isfinite(w_new).all(1)
+            w_new[bad] = omega[bad]
+            omega = w_new
+            f, g = fn(omega)
+            fevals += 1
+            v = g.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
+            steps += running.long()
+            # best iterate: lower violation, or equal feasibility and lower objective
+            better = running & ((v < best_v - 1e-12) | ((v <= settings.tol) & (best_v <= settings.tol) & (f < best_f)))
+            best_omega[better] = omega[better]
+            best_f[better] = f[better]
+            best_v[better] = v[better]
+            mu = torch.where(running.unsqueeze(1), mu + rho.unsqueeze(1) * g, mu)
+            rho = torch.where(running, (rho * settings.rho_factor).clamp(max=settings.rho_max), rho)
+            rel = (viol - v) / viol.clamp_min(1e-300)
+            done = (v < settings.tol) | (steps >= settings.max_outer)
+            if k + 1 >= settings.min_outer:
+                done |= rel < settings.rel_improvement
+            viol = v
+            running &= ~done
+    return ALResult(omega=best_omega, f=best_f, violation=best_v, outer_steps=steps,
+                    mu_norm=mu.norm(dim=1), rho=rho, fevals=fevals)

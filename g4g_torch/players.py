@@ -1,0 +1,239 @@
+"""Player 1 (the hand, problem P1-dagger) and Player 2 (the object, problem P2-dagger).
+
+Decision variables pass through the sigmoid squashes: ``x_R = s_R(omega_R)`` (Eq. squash1)
+and ``delta = s_O(omega_O)`` (Eq. squash2); each player is solved by :mod:`g4g_torch.al`.
+
+Constraint semantics (the paper leaves them implicit):
+
+* ``phi(x_R, I) >= 0`` and ``phi_self(x_R) >= 0`` hold for **every** pair: each psi >= 0 is its
+  own constraint, ``g = relu(-psi)`` (one multiplier per pair).
+* Player 1's ``phi(x_R, exp(delta)) <= 0`` means that **at least one** primitive penetrates the
+  object moved by Player 2's delta: a min over pairs, ``g = relu(min psi)``. The min is hard by
+  default (``escape_min='hard'``) or a smooth min ``-tau logsumexp(-psi / tau)``.
+  When a sample's delta is 0 (round 1 of the game, and the Player1 baseline) this term is
+  dropped: with delta = 0 it would contradict ``phi(x_R, I) >= 0`` except on the boundary.
+* Player 2's ``phi(x_R, exp(delta)) >= 0`` holds for every pair.
+* Player 2 maximises ``sum_i (delta_i / eps_i)^2``: the twist normalised by the box eps per
+  component, so that radians and metres weigh alike.
+* The object moves about its centre ``c``: ``p -> c + R_delta (p - c) + t_delta``, with
+  ``(R_delta, t_delta) = exp(delta)`` (rotation part first in delta).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import torch
+from torch import Tensor
+
+from . import energies as E
+from .al import ALResult, ALSettings, augmented_lagrangian
+from .hand import HandModel, PointSet
+from .se3 import euler_xyz_to_matrix, se3_exp
+
+__all__ = ["RobotState", "move_object", "Player1", "Player2", "P2Result"]
+
+
+@dataclass
+class RobotState:
+    """Box-bounded robot state ``x_R`` for a batch, parameterised by ``omega_R``.
+
+    ``x_R = [t (3), e (3), q (M)]``: base translation (m), base rotation ``R0 @ Rxyz(e)`` (rad,
+    intrinsic XYZ relative to the per-sample initial rotation ``R0``), joint angles.
+    """
+
+    R0: Tensor  #: (B, 3, 3) initial base rotation
+    lower: Tensor  #: (B, 6 + M) lower bounds of x_R
+    upper: Tensor  #: (B, 6 + M) upper bounds of x_R
+
+    def x(self, omega: Tensor) -> Tensor:
+        """(B, 6+M) omega_R -> (B, 6+M) x_R (Eq. squash1)."""
+        return E.s_R(omega, self.lower, self.upper)
+
+    def omega(self, x: Tensor) -> Tensor:
+        return E.s_R_inv(x, self.lower, self.upper)
+
+    def pose(self, omega: Tensor):
+        """omega_R -> (trans (B,3), rot (B,3,3), q (B,M))."""
+        x = self.x(omega)
+        return x[:, :3], self.R0 @ euler_xyz_to_matrix(x[:, 3:6]), x[:, 6:]
+
+    def subset(self, idx: Tensor) -> "RobotState":
+        return RobotState(self.R0[idx], self.lower[idx], self.upper[idx])
+
+
+def move_object(points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
+    """Apply the twist delta about the object centre.
+
+    Args:
+        points: (B, N, 3) object points at the nominal pose.
+        centre: (B, 3) or (3,) the centre the rotation acts about.
+        delta: (B, 6) twists [omega, v].
+    Returns:
+        (B, N, 3) moved points.
+    """
+    T = se3_exp(delta)
+    c = centre.reshape(-1, 1, 3) if centre.dim() == 2 else centre.reshape(1, 1, 3)
+    return (points - c) @ T[:, :3, :3].transpose(1, 2) + T[:, None, :3, 3] + c
+
+
+def _collision_violation(ps: PointSet, points: Tensor) -> Tensor:
+    """(B, (K+L)N) relu(-psi): one entry per primitive-point pair."""
+    return torch.relu(-E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points))
+
+
+def _self_violation(hand: HandModel, ps: PointSet) -> Tensor:
+    if hand.sphere_pairs.shape[0] + hand.ellipsoid_sphere_pairs.shape[0] == 0:
+        return ps.spheres.new_zeros(ps.spheres.shape[0], 0)
+    return torch.relu(-E.phi_self_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
+                                        hand.sphere_pairs, hand.ellipsoid_sphere_pairs))
+
+
+class Player1:
+    """Player 1: min J subject to no penetration, no self-collision, and the escape blocked.
+
+    Args:
+        hand: the hand model.
+        settings: AL settings (C_tol, W1, ...).
+        escape_min: 'hard' or 'smooth' min over pairs for ``phi(x_R, exp(delta)) <= 0``.
+        smooth_tau: temperature of the smooth min (m).
+    """
+
+    def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
+                 smooth_tau: float = 1e-3):
+        if escape_min not in ("hard", "smooth"):
+            raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
+        self.hand, self.settings = hand, settings
+        self.escape_min, self.smooth_tau = escape_min, smooth_tau
+
+    def terms(self, state: RobotState, omega: Tensor, points: Tensor, centre: Tensor,
+              delta: Optional[Tensor]):
+        """Objective and grouped violations at omega_R.
+
+        Returns:
+            J (B,), and a dict of violations: nominal (B, (K+L)N), self (B, P_self),
+            escape (B, 1).
+        """
+        trans, rot, q = state.pose(omega)
+        ps = self.hand(trans, rot, q)
+        f = E.J(ps.contacts, ps.contact_radii, points)
+        groups = {"nominal": _collision_violation(ps, points), "self": _self_violation(self.hand, ps)}
+        if delta is not None:
+            groups["escape"] = self.escape_violation(ps, points, centre, delta)
+        return f, groups
+
+    def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
+        """relu(phi(x_R, exp(delta))): (B, E) for delta (B, 6) or several escapes (B, E, 6).
+
+        Zero twists (no escape to block) give zero violation.
+        """
+        if delta.dim() == 2:
+            delta = delta.unsqueeze(1)
+        B, n_esc = delta.shape[:2]
+        smooth = self.smooth_tau if self.escape_min == "smooth" else None
+        out = []
+        for e in range(n_esc):
+            d = delta[:, e]
+            has = (d.abs().sum(1) > 0).to(points.dtype)
+            moved = move_object(points, centre, d)
+            phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+            out.append(torch.relu(phi_d) * has)
+        return torch.stack(out, dim=1)
+
+    def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
+              delta: Optional[Tensor] = None) -> ALResult:
+        """Solve P1-dagger from omega0 (B, 6+M) against object points (B, N, 3).
+
+        ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
+        once (None or zeros: the Player1 baseline).
+        """
+        def fn(w):
+            f, groups = self.terms(state, w, points, centre, delta)
+            return f, torch.cat(list(groups.values()), dim=1)
+
+        return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0)
+
+
+@dataclass
+class P2Result:
+    delta: Tensor  #: (B, 6) the largest feasible escape found (zeros when none)
+    norm: Tensor  #: (B,) |delta| in raw units (rad and m mixed, as the paper's stop test)
+    normalised: Tensor  #: (B,) |delta / eps|, in [0, sqrt(6)]
+    feasible: Tensor  #: (B,) bool, some start ended collision-free
+    violation: Tensor  #: (B,) the chosen start's violation
+    fevals: int
+    mu_norm: Tensor
+    rho: Tensor
+
+
+class Player2:
+    """Player 2: the largest twist |delta| < eps that keeps the object collision-free.
+
+    The objective's gradient vanishes at delta = 0, so Player 2 starts from ``starts`` twists
+    at once (a batched multi-start) and keeps the largest feasible escape.
+
+    Args:
+        eps: (6,) box on delta: rotation (rad) then translation (m).
+        starts: number of start twists per sample.
+        start_scale: start magnitude as a fraction of eps.
+    """
+
+    def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 8, start_scale: float = 0.5,
+                 seed: int = 0):
+        self.eps = torch.as_tensor(eps, dtype=torch.float64)
+        if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
+            raise ValueError(f"eps must be 6 positive numbers (rad x3, m x3), got {eps!r}")
+        if starts < 1:
+            raise ValueError(f"starts must be >= 1, got {starts}")
+        self.settings, self.starts, self.start_scale, self.seed = settings, starts, start_scale, seed
+
+    def start_directions(self, dtype, device) -> Tensor:
+        """(S, 6) unit directions in eps-normalised space.
+
+        With S >= 12 the 12 signed axes come first and the rest are random; with fewer starts
+        all are random (seeded), so that no subset of axes is favoured.
+        """
+        S = self.starts
+        g = torch.Generator().manual_seed(self.seed)
+        dirs = []
+        if S >= 12:
+            dirs.append(torch.cat([torch.eye(6), -torch.eye(6)]).to(torch.float64))
+        n_rand = S - (12 if S >= 12 else 0)
+        if n_rand:
+            r = torch.randn(n_rand, 6, generator=g, dtype=torch.float64)
+            dirs.append(r / r.norm(dim=1, keepdim=True))
+        return torch.cat(dirs).to(dtype=dtype, device=device)
+
+    def solve(self, hand: HandModel, ps: PointSet, points: Tensor, centre: Tensor) -> P2Result:
+        """Attack a batch of fixed hand point sets ``ps`` with object points (B, N, 3)."""
+        B, N, _ = points.shape
+        S = self.starts
+        dt, dev = points.dtype, points.device
+        eps = self.eps.to(dtype=dt, device=dev)
+        rep = lambda x: x.detach().repeat_interleave(S, dim=0)  # noqa: E731
+        spheres, foci = rep(ps.spheres), rep(ps.foci)
+        P = rep(points)
+        c = rep(centre) if centre.dim() == 2 else centre
+        d0 = self.start_scale * eps * self.start_directions(dt, dev).repeat(B, 1)
+        omega0 = E.s_O_inv(d0, eps)
+
+        def fn(w):
+            delta = E.s_O(w, eps)
+            moved = move_object(P, c, delta)
+            g = torch.relu(-E.psi(spheres, ps.sphere_radii, foci, ps.ellipsoid_radii, moved))
+            return -((delta / eps) ** 2).sum(1), g
+
+        res = augmented_lagrangian(fn, omega0, self.settings)
+        delta = E.s_O(res.omega, eps).reshape(B, S, 6)
+        viol = res.violation.reshape(B, S)
+        score = ((delta / eps) ** 2).sum(-1)
+        feas = viol <= self.settings.tol
+        score = torch.where(feas, score, torch.full_like(score, -1.0))
+        best = score.argmax(1)
+        ar = torch.arange(B, device=dev)
+        d = delta[ar, best]
+        any_feas = feas.any(1)
+        d = torch.where(any_feas.unsqueeze(1), d, torch.zeros_like(d))
+        return P2Result(delta=d, norm=d.norm(dim=1), normalised=(d / eps).norm(dim=1), feasible=any_feas,
+                        violation=viol[ar, best], fevals=res.fevals,
+                        mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best])

@@ -1,0 +1,229 @@
+"""GraspSolver: the two-player game (or the Player1 baseline) for B grasps of one object.
+
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    solver = GraspSolver("allegro", GraspSolverCfg(method="game"))
+    result = solver.solve(ObjectModel.builtin("mug"), num_grasps=16, seed=0)
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Callable, Dict, List, Optional, Union
+
+import torch
+from torch import Tensor
+
+from . import energies as E
+from .al import ALSettings
+from .hand import HandModel
+from .ibr import STATUS_NAMES, IBRSettings, ibr
+from .init import InitSettings, initial_poses, rotation_window
+from .objects import ObjectModel
+from .players import Player1, Player2, RobotState, move_object
+from .se3 import matrix_to_quaternion
+
+__all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify"]
+
+
+@dataclass
+class GraspSolverCfg:
+    method: str = "game"  #: 'game' (Algorithm 1) or 'player1' (Eq. baseline-player1)
+    num_points: int = 512  #: object points per grasp (N)
+    T: int = 10  #: IBR rounds
+    ibr_eps: float = 1e-3  #: firm-grasp threshold on |delta| (rad and m mixed, as the paper)
+    ibr_eps_prime: float = 1e-5  #: no-progress threshold
+    eps_rotation: float = 0.01  #: Player 2's box on the rotation part of delta (rad)
+    eps_translation: float = 0.005  #: Player 2's box on the translation part of delta (m)
+    C_tol: float = 1e-5  #: Player 1's violation tolerance (m)
+    phi_tol: float = 1e-5  #: Player 2's violation tolerance (m)
+    rel_improvement: float = 1e-2  #: AL stop on relative improvement of the violation
+    W1: int = 100  #: Player 1's outer AL steps
+    W2: int = 100  #: Player 2's outer AL steps
+    rho0: float = 1.0
+    rho_factor: float = 10.0
+    rho_max: float = 1e8
+    inner_iters: int = 30  #: L-BFGS iterations per AL step
+    p2_starts: int = 8  #: Player 2's multi-start twists
+    p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
+    stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
+    escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
+    smooth_tau: float = 1e-3  #: smooth-min temperature (m)
+    jitter_rotation: float = 0.2  #: init jitter (rad)
+    jitter_translation: float = 0.01  #: init jitter (m)
+    device: str = "cpu"
+    dtype: str = "float64"
+
+    def __post_init__(self):
+        if self.method not in ("game", "player1"):
+            raise ValueError(f"method must be 'game' or 'player1', got {self.method!r}")
+        if self.dtype not in ("float32", "float64"):
+            raise ValueError(f"dtype must be 'float32' or 'float64', got {self.dtype!r}")
+        for k in ("num_points", "T", "W1", "W2", "inner_iters", "p2_starts"):
+            if int(getattr(self, k)) < 1:
+                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+
+    @property
+    def eps(self):
+        return [self.eps_rotation] * 3 + [self.eps_translation] * 3
+
+    def p1_settings(self) -> ALSettings:
+        return ALSettings(tol=self.C_tol, rel_improvement=self.rel_improvement, max_outer=self.W1, rho0=self.rho0,
+                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters)
+
+    def p2_settings(self) -> ALSettings:
+        return ALSettings(tol=self.phi_tol, rel_improvement=self.rel_improvement, max_outer=self.W2, rho0=self.rho0,
+                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters)
+
+
+@dataclass
+class GraspResult:
+    """Per-sample results of one solve (B grasps of one object). Tensors are on the CPU."""
+
+    robot: str
+    object_name: str
+    joint_names: List[str]
+    root_pos: Tensor  #: (B, 3) base translation (m)
+    root_quat: Tensor  #: (B, 4) base rotation, quaternion wxyz
+    joint_angles: Tensor  #: (B, M) in joint_names order
+    status: List[str]  #: per sample: converged, cycle, stalled, max_rounds, or player1
+    rounds: Tensor  #: (B,) IBR rounds played
+    delta: Tensor  #: (B, 6) Player 2's last escape against the returned grasp
+    delta_norm: Tensor  #: (B,) |delta|
+    J: Tensor  #: (B,) contact objective
+    violation: Dict[str, Tensor]  #: per constraint group (B,): nominal penetration (m), self (m)
+    seconds: float  #: wall time of the solve
+    seed: int  #: seed of the point clouds and the jitter
+    points_seed: int
+    object_points: Tensor = field(repr=False)  #: (B, N, 3) the clouds used
+    log: List[Dict[str, object]] = field(default_factory=list, repr=False)
+
+    @property
+    def num(self) -> int:
+        return self.root_pos.shape[0]
+
+    @property
+    def qpos(self) -> Tensor:
+        """(B, 7 + M): root xyz, quaternion wxyz, then the joints."""
+        return torch.cat([self.root_pos, self.root_quat, self.joint_angles], dim=1)
+
+    def joint_dict(self, i: int) -> Dict[str, float]:
+        return {n: float(v) for n, v in zip(self.joint_names, self.joint_angles[i])}
+
+    def status_counts(self) -> Dict[str, int]:
+        return {s: self.status.count(s) for s in STATUS_NAMES if s in self.status}
+
+
+class GraspSolver:
+    """The game (or the Player1 baseline) for one hand.
+
+    Args:
+        hand: a HandModel, or a robot name / config path.
+        cfg: solver settings.
+    """
+
+    def __init__(self, hand: Union[HandModel, str], cfg: Optional[GraspSolverCfg] = None):
+        self.cfg = cfg or GraspSolverCfg()
+        dt = getattr(torch, self.cfg.dtype)
+        if isinstance(hand, HandModel):
+            hand = hand.to(device=self.cfg.device, dtype=dt)
+        else:
+            hand = HandModel(hand, device=self.cfg.device, dtype=dt)
+        if hand.config.palm is None:
+            raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
+        self.hand = hand
+        self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau)
+        self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
+
+    @property
+    def dtype(self):
+        return self.hand.dtype
+
+    @property
+    def device(self):
+        return self.hand.device
+
+    def prepare(self, obj: ObjectModel, num_grasps: int, seed: int):
+        """Object clouds, bounds and initial omega_R for a batch."""
+        cfg, hand = self.cfg, self.hand
+        dt, dev = self.dtype, self.device
+        g = torch.Generator().manual_seed(int(seed))
+        points = obj.sample_points(cfg.num_points, generator=g, batch=num_grasps, dtype=dt).to(dev)
+        centre, axes = obj.pca_frame()
+        centre = centre.to(dtype=dt, device=dev)
+        axes = axes.to(dtype=dt, device=dev)
+        init = InitSettings(jitter_rotation=cfg.jitter_rotation, jitter_translation=cfg.jitter_translation)
+        trans, R0, q0 = initial_poses(hand, points, centre, axes, init, g)
+        B, M = num_grasps, hand.dof
+        tw = hand.config.init.translation_window
+        rw = rotation_window(hand, dt, dev)
+        lower = torch.cat([trans - tw, (-rw).expand(B, 3), hand.lower.expand(B, M)], dim=1)
+        upper = torch.cat([trans + tw, rw.expand(B, 3), hand.upper.expand(B, M)], dim=1)
+        state = RobotState(R0=R0, lower=lower, upper=upper)
+        x0 = torch.cat([trans, torch.zeros(B, 3, dtype=dt, device=dev), q0], dim=1)
+        omega0 = state.omega(x0)
+        return points, centre.expand(B, 3).contiguous(), state, omega0
+
+    def solve(self, obj: ObjectModel, num_grasps: int = 8, seed: int = 0,
+              on_round: Optional[Callable[[int, Dict], None]] = None) -> GraspResult:
+        """Synthesise ``num_grasps`` grasps of ``obj``. The same seed gives the same result."""
+        if num_grasps < 1:
+            raise ValueError(f"num_grasps must be >= 1, got {num_grasps}")
+        t0 = time.perf_counter()
+        points, centre, state, omega0 = self.prepare(obj, num_grasps, seed)
+        B = num_grasps
+        if self.cfg.method == "game":
+            out = ibr(self.player1, self.player2, state, omega0, points, centre,
+                      IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
+                                  stall_on_norm=self.cfg.stall_on_norm, memory=self.cfg.p1_memory),
+                      on_round=on_round)
+            omega, delta = out.omega, out.delta
+            status = [STATUS_NAMES[i] for i in out.status.tolist()]
+            rounds, log = out.rounds, out.log
+        else:
+            r1 = self.player1.solve(state, omega0, points, centre, None)
+            omega = r1.omega
+            with torch.no_grad():
+                trans, rot, q = state.pose(omega)
+                ps = self.hand(trans, rot, q)
+            delta = self.player2.solve(self.hand, ps, points, centre).delta
+            status = ["player1"] * B
+            rounds = torch.ones(B, dtype=torch.long)
+            log = []
+        with torch.no_grad():
+            trans, rot, q = state.pose(omega)
+            f, groups = self.player1.terms(state, omega, points, centre, None)
+        seconds = time.perf_counter() - t0
+        cpu = lambda x: x.detach().cpu()  # noqa: E731
+        return GraspResult(
+            robot=self.hand.name, object_name=obj.name, joint_names=list(self.hand.joint_names),
+            root_pos=cpu(trans), root_quat=cpu(matrix_to_quaternion(rot)), joint_angles=cpu(q),
+            status=status, rounds=cpu(rounds), delta=cpu(delta), delta_norm=cpu(delta.norm(dim=1)), J=cpu(f),
+            violation={"nominal": cpu(groups["nominal"].max(dim=1).values),
+                       "self": cpu(groups["self"].max(dim=1).values) if groups["self"].shape[1]
+                       else torch.zeros(B)},
+            seconds=seconds, seed=int(seed), points_seed=int(seed), object_points=cpu(points), log=log)
+
+
+def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, settings: Optional[ALSettings] = None,
+            centre: Optional[Tensor] = None) -> Tensor:
+    """Firm-grasp certificate, independent of the solver run.
+
+    A strong adversary (Player 2 with ``starts`` start twists) attacks each final grasp against
+    the grasp's own point cloud and reports the largest collision-free escape |delta| it finds.
+
+    Returns:
+        (B,) the escape |delta| (0 where none was found).
+    """
+    dt = hand.dtype
+    eps = eps if eps is not None else [0.01] * 3 + [0.005] * 3
+    p2 = Player2(eps, settings or ALSettings(), starts=starts, seed=12345)
+    points = result.object_points.to(dtype=dt, device=hand.device)
+    if centre is None:
+        lo, hi = points.min(dim=1).values, points.max(dim=1).values
+        centre = (lo + hi) / 2
+    from .se3 import quaternion_to_matrix
+
+    with torch.no_grad():
+        ps = hand(result.root_pos.to(dt), quaternion_to_matrix(result.root_quat.to(dt)), result.joint_angles.to(dt))
+    return p2.solve(hand, ps, points, centre.to(dt)).norm.detach().cpu()
