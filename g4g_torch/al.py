@@ -36,13 +36,17 @@ class ALSettings:
     rho_max: float = 1e8  #: numerical cap on the penalty
     inner_iters: int = 30  #: L-BFGS iterations per inner solve
     history_size: int = 10  #: L-BFGS memory
+    omega_clip: Optional[float] = 4.0  #: |omega| is clipped to this before each inner solve
+    #: (None: never). A squashed variable driven deep into the sigmoid's tail has a vanishing
+    #: gradient, and the penalty can then no longer pull it back; at 4 the sigmoid still has
+    #: 1.8 % of its slope at 0 and spans 98 % of the box.
     min_outer: int = 4  #: outer steps (rho grown to rho0 * factor^(min_outer-1)) before the
     #: relative-improvement test applies, so that a still-small penalty does not stop a sample
 
 
 @dataclass
 class ALResult:
-    omega: Tensor  #: (B, D) solution (the best iterate of each sample)
+    omega: Tensor  #: (B, D) solution (the last iterate of each sample)
     f: Tensor  #: (B,) objective at the solution
     violation: Tensor  #: (B,) max constraint violation at the solution
     outer_steps: Tensor  #: (B,) outer steps taken
@@ -79,13 +83,16 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     running = torch.ones(B, dtype=torch.bool, device=dev) if active is None else active.clone()
     steps = torch.zeros(B, dtype=torch.long, device=dev)
     viol = g0.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
-    best_omega, best_f, best_v = omega.clone(), f0.detach().clone(), viol.clone()
+    last_f, last_v = f0.detach().clone(), viol.clone()
     fevals = 0
     if f_min is not None:  # feasible and at the lower bound of f: nothing to do
         running &= ~((viol < settings.tol) & (f0 <= f_min))
     for k in range(settings.max_outer):
         if not bool(running.any()):
             break
+        if settings.omega_clip is not None:
+            c = settings.omega_clip
+            omega = torch.where(running.unsqueeze(1), omega.clamp(-c, c), omega)
         w = omega.clone().requires_grad_(True)
         opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
                                 line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
@@ -112,18 +119,16 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             fevals += 1
             v = g.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
             steps += running.long()
-            # best iterate: lower violation, or equal feasibility and lower objective
-            better = running & ((v < best_v - 1e-12) | ((v <= settings.tol) & (best_v <= settings.tol) & (f < best_f)))
-            best_omega[better] = omega[better]
-            best_f[better] = f[better]
-            best_v[better] = v[better]
+            last_f = torch.where(running, f, last_f)
+            last_v = torch.where(running, v, last_v)
             mu = torch.where(running.unsqueeze(1), mu + rho.unsqueeze(1) * g, mu)
             rho = torch.where(running, (rho * settings.rho_factor).clamp(max=settings.rho_max), rho)
             rel = (viol - v) / viol.clamp_min(1e-300)
             done = (v < settings.tol) | (steps >= settings.max_outer)
             if k + 1 >= settings.min_outer:
-                done |= rel < settings.rel_improvement
+                # a violation that grew is not a stalled one: the growing penalty will act on it
+                done |= (rel >= 0) & (rel < settings.rel_improvement)
             viol = v
             running &= ~done
-    return ALResult(omega=best_omega, f=best_f, violation=best_v, outer_steps=steps,
+    return ALResult(omega=omega, f=last_f, violation=last_v, outer_steps=steps,
                     mu_norm=mu.norm(dim=1), rho=rho, fevals=fevals)

@@ -13,8 +13,11 @@ Constraint semantics (the paper leaves them implicit):
   When a sample's delta is 0 (round 1 of the game, and the Player1 baseline) this term is
   dropped: with delta = 0 it would contradict ``phi(x_R, I) >= 0`` except on the boundary.
 * Player 2's ``phi(x_R, exp(delta)) >= 0`` holds for every pair.
-* Player 2 maximises ``sum_i (delta_i / eps_i)^2``: the twist normalised by the box eps per
-  component, so that radians and metres weigh alike.
+* Player 2 maximises ``w sum_i (delta_i / eps_i)^2``: the twist normalised by the box eps per
+  component, so that radians and metres weigh alike. The weight ``w`` (default 1e-6) keeps the
+  objective small against the violations (m) at rho_0 = 1, as the official code's 1e-5 weight
+  does: a dominant objective drives the sigmoids into saturation at a corner of the box, where
+  their gradient vanishes and the penalty can no longer pull the twist back.
 * The object moves about its centre ``c``: ``p -> c + R_delta (p - c) + t_delta``, with
   ``(R_delta, t_delta) = exp(delta)`` (rotation part first in delta).
 """
@@ -176,16 +179,18 @@ class Player2:
         eps: (6,) box on delta: rotation (rad) then translation (m).
         starts: number of start twists per sample.
         start_scale: start magnitude as a fraction of eps.
+        objective_weight: w in ``-w sum (delta_i / eps_i)^2``.
     """
 
     def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 8, start_scale: float = 0.5,
-                 seed: int = 0):
+                 seed: int = 0, objective_weight: float = 1e-6):
         self.eps = torch.as_tensor(eps, dtype=torch.float64)
         if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
             raise ValueError(f"eps must be 6 positive numbers (rad x3, m x3), got {eps!r}")
         if starts < 1:
             raise ValueError(f"starts must be >= 1, got {starts}")
         self.settings, self.starts, self.start_scale, self.seed = settings, starts, start_scale, seed
+        self.objective_weight = objective_weight
 
     def start_directions(self, dtype, device) -> Tensor:
         """(S, 6) unit directions in eps-normalised space.
@@ -216,12 +221,13 @@ class Player2:
         c = rep(centre) if centre.dim() == 2 else centre
         d0 = self.start_scale * eps * self.start_directions(dt, dev).repeat(B, 1)
         omega0 = E.s_O_inv(d0, eps)
+        scale = self.objective_weight
 
         def fn(w):
             delta = E.s_O(w, eps)
             moved = move_object(P, c, delta)
             g = torch.relu(-E.psi(spheres, ps.sphere_radii, foci, ps.ellipsoid_radii, moved))
-            return -((delta / eps) ** 2).sum(1), g
+            return -scale * ((delta / eps) ** 2).sum(1), g
 
         res = augmented_lagrangian(fn, omega0, self.settings)
         delta = E.s_O(res.omega, eps).reshape(B, S, 6)

@@ -14,6 +14,9 @@ def pytest_configure(config):
     random.seed(0)
     np.random.seed(0)
     torch.manual_seed(0)
+    # The tensors in these tests are small: one thread is faster than two, and much faster when
+    # another process holds the second core.
+    torch.set_num_threads(1)
 
 
 def _reference_dir():

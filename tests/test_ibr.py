@@ -1,0 +1,151 @@
+"""Iterated best response: stop rules, classification, best iterate; solver determinism, baseline."""
+from types import SimpleNamespace
+
+import pytest
+import torch
+
+from g4g_torch.ibr import STATUS_NAMES, IBRSettings, ibr
+from g4g_torch.objects import ObjectModel
+from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+DT = torch.float64
+
+
+def d(*v):
+    return torch.tensor(v, dtype=DT)
+
+
+A = d(0.004, 0, 0, 0.002, 0, 0)
+# scripted escapes per sample, per round
+SCRIPTS = {
+    0: [d(0.01, 0, 0, 0, 0, 0), d(0.0005, 0, 0, 0, 0, 0)],  # converged at round 2
+    1: [A, -A, A, -A],  # alternates: a cycle at round 3
+    2: [A * 2, A * 2, A * 2],  # no change: stalled at round 2
+    3: [d(0.01, 0, 0, 0, 0, 0), d(0, 0.002, 0, 0, 0, 0), d(0, 0, 0.009, 0, 0, 0), d(0, 0, 0, 0.003, 0, 0)],
+}
+
+
+class FakeState:
+    def subset(self, idx):
+        return self
+
+    def pose(self, omega):
+        B = omega.shape[0]
+        return torch.zeros(B, 3, dtype=DT), torch.eye(3, dtype=DT).expand(B, 3, 3), omega
+
+
+class FakeP1:
+    def __init__(self):
+        self.hand = lambda t, r, q: SimpleNamespace(q=q)
+        self.seen_deltas = []
+
+    def solve(self, state, omega, points, centre, delta):
+        self.seen_deltas.append(delta.clone())
+        return SimpleNamespace(omega=omega + 1.0, mu_norm=torch.zeros(len(omega)), rho=torch.ones(len(omega)),
+                               fevals=1)
+
+    def terms(self, state, omega, points, centre, delta):
+        B = omega.shape[0]
+        return torch.zeros(B, dtype=DT), {"nominal": torch.zeros(B, 1, dtype=DT), "self": torch.zeros(B, 0, dtype=DT)}
+
+
+class FakeP2:
+    def __init__(self):
+        self.round = {}
+
+    def solve(self, hand, ps, points, centre):
+        ids = points[:, 0, 0].long().tolist()
+        out = []
+        for i in ids:
+            r = self.round.get(i, 0)
+            out.append(SCRIPTS[i][min(r, len(SCRIPTS[i]) - 1)])
+            self.round[i] = r + 1
+        delta = torch.stack(out)
+        return SimpleNamespace(delta=delta, mu_norm=torch.zeros(len(ids)), rho=torch.ones(len(ids)), fevals=1)
+
+
+def run(T=4, **kw):
+    B = len(SCRIPTS)
+    points = torch.zeros(B, 2, 3, dtype=DT)
+    points[:, 0, 0] = torch.arange(B, dtype=DT)
+    p1, p2 = FakeP1(), FakeP2()
+    out = ibr(p1, p2, FakeState(), torch.zeros(B, 2, dtype=DT), points, torch.zeros(B, 3, dtype=DT),
+              IBRSettings(T=T, **kw))
+    return out, p1
+
+
+def test_stop_rules_and_classification():
+    out, _ = run()
+    status = [STATUS_NAMES[i] for i in out.status.tolist()]
+    assert status == ["converged", "cycle", "stalled", "max_rounds"]
+    assert out.rounds.tolist() == [2, 3, 2, 4]
+
+
+def test_best_iterate_is_the_smallest_escape():
+    out, _ = run()
+    # sample 3's escapes: 0.01, 0.002, 0.009, 0.003 -> round 2 is the best
+    assert int(out.best_round[3]) == 2
+    assert torch.allclose(out.delta[3], SCRIPTS[3][1])
+    # sample 0 converged at round 2: that iterate is returned with its (tiny) escape
+    assert int(out.best_round[0]) == 2
+    assert float(out.delta[0].norm()) < 1e-3
+    # the fake Player 1 adds 1 per round: the returned omega is the round-2 iterate
+    assert torch.allclose(out.omega[3], torch.full((2,), 2.0, dtype=DT))
+
+
+def test_player1_answers_the_previous_escape():
+    out, p1 = run()
+    # round 1 answers delta^0 = 0, round 2 answers delta^1
+    assert torch.all(p1.seen_deltas[0] == 0)
+    assert torch.allclose(p1.seen_deltas[1][3], SCRIPTS[3][0])
+
+
+def test_paper_stall_rule_on_norms():
+    # with the paper's test on |delta|, the alternating sample stalls at round 2 (equal norms)
+    out, _ = run(stall_on_norm=True)
+    assert STATUS_NAMES[int(out.status[1])] == "stalled" and int(out.rounds[1]) == 2
+
+
+def test_trace_has_nan_after_stop():
+    out, _ = run()
+    assert torch.isnan(out.delta_trace[2, 0]) and not torch.isnan(out.delta_trace[1, 0])
+
+
+# ---------------------------------------------------------------- the real solver, small settings
+
+SMALL = dict(num_points=96, T=2, inner_iters=8, W1=6, W2=6, p2_starts=4)
+
+
+@pytest.fixture(scope="module")
+def cube():
+    return ObjectModel.builtin("cube_small", num_surface_samples=4096)
+
+
+def test_same_seed_same_result(cube):
+    s = GraspSolver("barrett", GraspSolverCfg(**SMALL))
+    a = s.solve(cube, num_grasps=2, seed=3)
+    b = s.solve(cube, num_grasps=2, seed=3)
+    assert torch.equal(a.joint_angles, b.joint_angles) and torch.equal(a.root_pos, b.root_pos)
+    assert a.status == b.status
+    c = s.solve(cube, num_grasps=2, seed=4)
+    assert not torch.equal(a.root_pos, c.root_pos)
+
+
+def test_player1_baseline(cube):
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", **SMALL))
+    r = s.solve(cube, num_grasps=2, seed=0)
+    assert r.status == ["player1", "player1"]
+    assert r.qpos.shape == (2, 7 + 8)
+    assert torch.allclose(r.root_quat.norm(dim=1), torch.ones(2, dtype=r.root_quat.dtype))
+    # joint angles inside the limits, by construction of the squash
+    lo, hi = s.hand.lower.cpu(), s.hand.upper.cpu()
+    assert bool(((r.joint_angles >= lo) & (r.joint_angles <= hi)).all())
+
+
+def test_game_result_fields(cube):
+    s = GraspSolver("barrett", GraspSolverCfg(**SMALL))
+    r = s.solve(cube, num_grasps=2, seed=0)
+    assert set(r.status) <= set(STATUS_NAMES)
+    assert r.rounds.max() <= 2 and r.delta.shape == (2, 6)
+    assert set(r.violation) >= {"nominal", "self"}
+    assert r.seconds > 0 and r.J.shape == (2,)

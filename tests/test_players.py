@@ -1,0 +1,156 @@
+"""Player 2 on cages whose answer is known, Player 1's constraint semantics, the AL solver."""
+import math
+
+import pytest
+import torch
+
+from g4g_torch import energies as E
+from g4g_torch.al import ALSettings, augmented_lagrangian
+from g4g_torch.hand import HandModel, PointSet
+from g4g_torch.players import Player1, Player2, RobotState, move_object
+
+DT = torch.float64
+H = 0.02  # cube half-size (m)
+R = 0.01  # cage sphere radius (m)
+EPS = [0.01] * 3 + [0.005] * 3
+
+
+def cube_grid(step=0.005):
+    """Points on the faces of a cube of half-size H, on a grid that contains the face centres."""
+    ticks = torch.arange(-H, H + 1e-12, step, dtype=DT)
+    u, v = torch.meshgrid(ticks, ticks, indexing="ij")
+    u, v = u.flatten(), v.flatten()
+    faces = []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            p = torch.zeros(u.numel(), 3, dtype=DT)
+            p[:, axis] = sign * H
+            others = [a for a in range(3) if a != axis]
+            p[:, others[0]], p[:, others[1]] = u, v
+            faces.append(p)
+    return torch.unique(torch.cat(faces), dim=0)
+
+
+def cage(open_face=None):
+    """Spheres tangent to each face at 5 points (centre and 4 off-centre); optionally one face open."""
+    centres = []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            if open_face == (axis, sign):
+                continue
+            others = [a for a in range(3) if a != axis]
+            for du, dv in [(0, 0), (0.01, 0.01), (0.01, -0.01), (-0.01, 0.01), (-0.01, -0.01)]:
+                c = torch.zeros(3, dtype=DT)
+                c[axis] = sign * (H + R)
+                c[others[0]], c[others[1]] = du, dv
+                centres.append(c)
+    c = torch.stack(centres)[None]
+    return PointSet(spheres=c, sphere_radii=torch.full((c.shape[1],), R, dtype=DT),
+                    foci=torch.zeros(1, 0, 2, 3, dtype=DT), ellipsoid_radii=torch.zeros(0, dtype=DT),
+                    contacts=c[:, :1], contact_radii=torch.ones(1, dtype=DT))
+
+
+def attack(ps, starts=16):
+    pts = cube_grid()[None]
+    p2 = Player2(EPS, ALSettings(), starts=starts)
+    return p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT)), pts
+
+
+def test_closed_cage_has_no_escape():
+    res, pts = attack(cage())
+    assert bool(res.feasible[0])
+    assert float(res.norm[0]) < 1e-3
+
+
+def test_open_cage_escapes_through_the_open_face():
+    res, pts = attack(cage(open_face=(0, 1.0)))
+    d = res.delta[0]
+    assert float(res.norm[0]) > 4e-3
+    assert float(d[3]) > 1e-3  # it leaves through the open side, +x
+    moved = move_object(pts, torch.zeros(1, 3, dtype=DT), res.delta)
+    ps = cage(open_face=(0, 1.0))
+    clearance = E.psi_sphere(ps.spheres, ps.sphere_radii, moved).min()
+    assert float(clearance) >= -1e-5  # the escape is collision-free
+
+
+def test_escape_respects_the_box():
+    res, _ = attack(cage(open_face=(2, -1.0)), starts=4)
+    eps = torch.tensor(EPS, dtype=DT)
+    assert bool((res.delta[0].abs() <= eps + 1e-12).all())
+    assert float(res.delta[0][5]) < -1e-3  # out through -z
+
+
+def test_single_start_from_zero_gradient_is_why_multistart_exists():
+    # the objective's gradient vanishes at delta = 0
+    w = E.s_O_inv(torch.zeros(1, 6, dtype=DT), torch.tensor(EPS, dtype=DT)).requires_grad_(True)
+    d = E.s_O(w, torch.tensor(EPS, dtype=DT))
+    (-((d / torch.tensor(EPS, dtype=DT)) ** 2).sum()).backward()
+    assert torch.allclose(w.grad, torch.zeros_like(w.grad), atol=1e-14)
+
+
+def test_al_solves_a_constrained_quadratic():
+    # min (x-2)^2 s.t. x <= 1 (g = relu(x - 1)), per sample with different targets
+    target = torch.tensor([2.0, 0.5, 3.0], dtype=DT)
+
+    def fn(w):
+        return (w[:, 0] - target) ** 2, torch.relu(w - 1.0)
+
+    res = augmented_lagrangian(fn, torch.zeros(3, 1, dtype=DT), ALSettings(tol=1e-7, inner_iters=50))
+    assert torch.allclose(res.omega[:, 0], torch.tensor([1.0, 0.5, 1.0], dtype=DT), atol=1e-5)
+    assert bool((res.violation < 1e-6).all())
+    # the unconstrained sample (0.5) is feasible throughout: its multiplier stays 0
+    assert float(res.mu_norm[1]) == 0.0
+
+
+def test_al_batched_equals_single():
+    target = torch.tensor([2.0, 0.5, 3.0], dtype=DT)
+
+    def make(t):
+        return lambda w: ((w[:, 0] - t) ** 2, torch.relu(w - 1.0))
+
+    s = ALSettings(tol=1e-9, inner_iters=50)
+    batch = augmented_lagrangian(make(target), torch.zeros(3, 1, dtype=DT), s)
+    for i in range(3):
+        one = augmented_lagrangian(make(target[i:i + 1]), torch.zeros(1, 1, dtype=DT), s)
+        assert torch.allclose(one.omega, batch.omega[i:i + 1], atol=1e-6)
+
+
+@pytest.fixture(scope="module")
+def barrett():
+    return HandModel.from_name("barrett", dtype=DT)
+
+
+def test_player1_escape_term_semantics(barrett):
+    """phi(x_R, exp(delta)) <= 0 is a min over pairs: satisfied when any primitive penetrates."""
+    p1 = Player1(barrett)
+    B = 1
+    q = barrett.q_init[None]
+    ps = barrett(torch.zeros(B, 3, dtype=DT), torch.eye(3, dtype=DT)[None], q)
+    c = ps.spheres[0, 0]
+    # an object point right next to sphere 0, outside it by 1 mm
+    n = torch.tensor([1.0, 0, 0], dtype=DT)
+    pts = (c + (ps.sphere_radii[0] + 1e-3) * n)[None, None]
+    centre = pts[0].mean(0, keepdim=True)
+    # moving the object 2 mm towards the sphere makes it penetrate: the escape is blocked
+    toward = torch.zeros(1, 6, dtype=DT)
+    toward[0, 3:] = -2e-3 * n
+    away = -toward
+    assert float(p1.escape_violation(ps, pts, centre, toward)) == 0.0
+    assert float(p1.escape_violation(ps, pts, centre, away)) > 0.0
+    # zero twist: nothing to block
+    assert float(p1.escape_violation(ps, pts, centre, torch.zeros(1, 6, dtype=DT))) == 0.0
+
+
+def test_player1_nominal_constraint_is_per_pair(barrett):
+    p1 = Player1(barrett)
+    lower = torch.cat([torch.full((3,), -0.1), torch.full((3,), -0.5), barrett.lower]).to(DT)[None]
+    upper = torch.cat([torch.full((3,), 0.1), torch.full((3,), 0.5), barrett.upper]).to(DT)[None]
+    st = RobotState(torch.eye(3, dtype=DT)[None], lower, upper)
+    x = torch.cat([torch.zeros(6, dtype=DT), barrett.q_init])[None]
+    ps = barrett(torch.zeros(1, 3, dtype=DT), torch.eye(3, dtype=DT)[None], barrett.q_init[None])
+    pts = torch.stack([ps.spheres[0, 0], ps.spheres[0, 1]])[None]  # two points at sphere centres
+    f, groups = p1.terms(st, st.omega(x), pts, pts[0].mean(0, keepdim=True), None)
+    g = groups["nominal"]
+    assert g.shape == (1, (barrett.K + barrett.L) * 2)
+    assert int((g > 0).sum()) >= 2  # every penetrating pair is its own constraint
+    assert "escape" not in groups  # the Player1 baseline has no escape term
