@@ -55,15 +55,18 @@ class ALResult:
     fevals: int  #: objective evaluations (whole batch)
 
 
-ObjectiveFn = Callable[[Tensor], Tuple[Tensor, Tensor]]
+ObjectiveFn = Callable[[Tensor, Tensor], Tuple[Tensor, Tensor]]
 
 
 def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
                          active: Optional[Tensor] = None, f_min: Optional[float] = None) -> ALResult:
     """Minimise f(w) subject to g(w) = 0 (g >= 0 are the clipped violations), per sample.
 
+    Each outer step runs one L-BFGS on the samples still running only, so a few slow samples
+    do not make the whole batch pay for their evaluations.
+
     Args:
-        fn: w (B, D) -> (f (B,), g (B, P)) with g >= 0.
+        fn: (w (b, D), idx (b,) sample indices) -> (f (b,), g (b, P)) with g >= 0.
         omega0: (B, D) start.
         settings: tolerances and schedule.
         active: (B,) bool, samples to solve (others are returned unchanged).
@@ -75,8 +78,9 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     B = omega0.shape[0]
     dev, dt = omega0.device, omega0.dtype
     omega = omega0.detach().clone()
+    all_idx = torch.arange(B, device=dev)
     with torch.no_grad():
-        f0, g0 = fn(omega)
+        f0, g0 = fn(omega, all_idx)
     P = g0.shape[1]
     mu = torch.zeros(B, P, dtype=dt, device=dev)
     rho = torch.full((B,), settings.rho0, dtype=dt, device=dev)
@@ -88,47 +92,44 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     if f_min is not None:  # feasible and at the lower bound of f: nothing to do
         running &= ~((viol < settings.tol) & (f0 <= f_min))
     for k in range(settings.max_outer):
-        if not bool(running.any()):
+        idx = torch.nonzero(running).flatten()
+        if idx.numel() == 0:
             break
+        w0 = omega[idx]
         if settings.omega_clip is not None:
-            c = settings.omega_clip
-            omega = torch.where(running.unsqueeze(1), omega.clamp(-c, c), omega)
-        w = omega.clone().requires_grad_(True)
+            w0 = w0.clamp(-settings.omega_clip, settings.omega_clip)
+        w = w0.clone().requires_grad_(True)
         opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
                                 line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
-        weight = running.to(dt)
-        mu_k, rho_k = mu, rho
+        mu_k, rho_k = mu[idx], rho[idx]
 
         def closure():
             nonlocal fevals
             opt.zero_grad()
-            f, g = fn(w)
-            L = f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)
-            loss = (weight * L).sum()
+            f, g = fn(w, idx)
+            loss = (f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)).sum()
             loss.backward()
             fevals += 1
             return loss
 
         opt.step(closure)
         with torch.no_grad():
-            w_new = torch.where(running.unsqueeze(1), w.detach(), omega)
+            w_new = w.detach()
             bad = ~torch.isfinite(w_new).all(1)
-            w_new[bad] = omega[bad]
-            omega = w_new
-            f, g = fn(omega)
+            w_new[bad] = w0[bad]
+            omega[idx] = w_new
+            f, g = fn(w_new, idx)
             fevals += 1
-            v = g.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
-            steps += running.long()
-            last_f = torch.where(running, f, last_f)
-            last_v = torch.where(running, v, last_v)
-            mu = torch.where(running.unsqueeze(1), mu + rho.unsqueeze(1) * g, mu)
-            rho = torch.where(running, (rho * settings.rho_factor).clamp(max=settings.rho_max), rho)
-            rel = (viol - v) / viol.clamp_min(1e-300)
-            done = (v < settings.tol) | (steps >= settings.max_outer)
+            v = g.max(dim=1).values if P else torch.zeros_like(f)
+            steps[idx] += 1
+            last_f[idx], last_v[idx] = f, v
+            mu[idx] = mu_k + rho_k.unsqueeze(1) * g
+            rho[idx] = (rho_k * settings.rho_factor).clamp(max=settings.rho_max)
+            rel = (viol[idx] - v) / viol[idx].clamp_min(1e-300)
+            done = (v < settings.tol) | (steps[idx] >= settings.max_outer)
             if k + 1 >= settings.min_outer:
-                # a violation that grew is not a stalled one: the growing penalty will act on it
-                done |= (rel >= 0) & (rel < settings.rel_improvement)
-            viol = v
-            running &= ~done
+                done |= rel < settings.rel_improvement
+            viol[idx] = v
+            running[idx[done]] = False
     return ALResult(omega=omega, f=last_f, violation=last_v, outer_steps=steps,
                     mu_norm=mu.norm(dim=1), rho=rho, fevals=fevals)

@@ -105,6 +105,131 @@ def cmd_objects(args) -> int:
     return 0
 
 
+def _set_threads(n: Optional[int]) -> int:
+    import torch
+
+    if n is not None:
+        if n < 1:
+            raise ValueError(f"--threads must be >= 1, got {n}")
+        torch.set_num_threads(n)
+    return torch.get_num_threads()
+
+
+def _solver_cfg(args):
+    from .solver import GraspSolverCfg
+
+    kw = dict(method=args.method, device=args.device, num_points=args.points)
+    if getattr(args, "p2_starts", None):
+        kw["p2_starts"] = args.p2_starts
+    if getattr(args, "memory", None):
+        kw["p1_memory"] = args.memory
+    if getattr(args, "rounds", None):
+        kw["T"] = args.rounds
+    return GraspSolverCfg(**kw)
+
+
+def _check_device(device: str):
+    import torch
+
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"--device {device}: CUDA is not available in this torch build")
+
+
+def cmd_grasp(args) -> int:
+    import numpy as np
+    import torch
+
+    from . import __version__
+    from .io import save_grasps
+    from .objects import load_object
+    from .solver import GraspSolver, certify
+
+    _check_device(args.device)
+    threads = _set_threads(args.threads)
+    if args.num < 1:
+        raise ValueError(f"--num must be >= 1, got {args.num}")
+    obj = load_object(args.object, scale=args.scale)
+    cfg = _solver_cfg(args)
+    solver = GraspSolver(args.robot, cfg)
+    logger_cb = None
+    if args.tensorboard:
+        from .tb import RoundLogger
+
+        logger_cb = RoundLogger(args.tensorboard, tag=f"{solver.hand.name}/{obj.name}/{cfg.method}")
+    logger.info("%s: %d grasps of %s (%s, %d threads)", solver.hand.name, args.num, obj.name, cfg.method, threads)
+    res = solver.solve(obj, num_grasps=args.num, seed=args.seed, on_round=logger_cb)
+    if logger_cb is not None:
+        logger_cb.close()
+    escape = None
+    if args.certify_starts > 0:
+        escape = certify(solver.hand, res, starts=args.certify_starts).numpy()
+    if args.out:
+        save_grasps(args.out, res, solver.hand, obj, cfg, escape=escape, version=__version__)
+        logger.info("wrote %s", args.out)
+    summary = {
+        "robot": res.robot, "object": obj.name, "method": cfg.method, "num": res.num,
+        "status_counts": res.status_counts(), "seconds": res.seconds,
+        "grasps_per_second": res.num / res.seconds, "seconds_per_grasp": res.seconds / res.num,
+        "escape_median": None if escape is None else float(np.median(escape)),
+        "firm_fraction": None if escape is None else float(np.mean(escape < cfg.ibr_eps)),
+        "samples": [{"root_pose": res.root_pos[i].tolist() + res.root_quat[i].tolist(),
+                     "joint_angles": res.joint_dict(i), "status": res.status[i],
+                     "escape": None if escape is None else float(escape[i]),
+                     "J": float(res.J[i]), "penetration_m": float(res.violation["nominal"][i])}
+                    for i in range(res.num)],
+    }
+    text = (f"{res.robot} / {obj.name} / {cfg.method}: {res.num} grasps in {res.seconds:.1f} s "
+            f"({res.seconds / res.num:.2f} s per grasp); status {res.status_counts()}"
+            + ("" if escape is None else f"; certificate escape median {np.median(escape):.4g}, "
+               f"firm {np.mean(escape < cfg.ibr_eps):.0%}"))
+    _emit(summary, args.json, text)
+    return 0
+
+
+def cmd_bench(args) -> int:
+    import torch
+
+    from .objects import load_object
+    from .solver import GraspSolver
+
+    _check_device(args.device)
+    threads = _set_threads(args.threads)
+    cfg = _solver_cfg(args)
+    solver = GraspSolver(args.robot, cfg)
+    total_s, total_n = 0.0, 0
+    per_object = {}
+    # warm-up: the first solve pays one-off import and allocation costs
+    solver.solve(load_object(args.objects.split(",")[0]), num_grasps=1, seed=999)
+    for name in args.objects.split(","):
+        obj = load_object(name)
+        res = solver.solve(obj, num_grasps=args.batch, seed=args.seed)
+        total_s += res.seconds
+        total_n += res.num
+        per_object[name] = {"seconds": res.seconds, "status_counts": res.status_counts()}
+        logger.info("%s: %.2f s for %d grasps", name, res.seconds, res.num)
+    out = {"robot": solver.hand.name, "method": cfg.method, "batch": args.batch, "threads": threads,
+           "objects": per_object, "grasps": total_n, "seconds": total_s,
+           "grasps_per_second": total_n / total_s, "seconds_per_grasp": total_s / total_n,
+           "device": str(solver.device), "dtype": cfg.dtype}
+    _emit(out, args.json, f"{out['robot']} ({cfg.method}, batch {args.batch}, {threads} threads): "
+                          f"{out['seconds_per_grasp']:.3f} s per grasp, {out['grasps_per_second']:.2f} grasps/s")
+    return 0
+
+
+def _add_solver_args(p):
+    p.add_argument("--robot", required=True, help="a shipped robot's name or a config.yaml path")
+    p.add_argument("--method", choices=["game", "player1"], default="game")
+    p.add_argument("--device", default="cpu", help="cpu or cuda")
+    p.add_argument("--points", type=int, default=512, help="object points per grasp")
+    p.add_argument("--p2-starts", type=int, default=None, help="Player 2's start twists")
+    p.add_argument("--memory", type=int, default=None, help="past escapes Player 1 blocks at once")
+    p.add_argument("--rounds", type=int, default=None, help="IBR rounds T (default 10)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch CPU threads (default 1: the tensors are small, one thread is fastest)")
+    p.add_argument("--json", action="store_true")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="g4g", description="Dexterous grasp synthesis as a two-player game.")
     p.add_argument("-v", "--verbose", action="store_true", help="log more to stderr")
@@ -127,6 +252,24 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_robots_show)
 
+    g = sub.add_parser("grasp", help="synthesise grasps of one object")
+    _add_solver_args(g)
+    g.add_argument("--object", required=True, help="a built-in object's name or a mesh file")
+    g.add_argument("--scale", type=float, default=1.0, help="scale of a mesh file (to metres)")
+    g.add_argument("--num", type=int, default=8, help="number of grasps")
+    g.add_argument("--out", default=None, help="write the grasps to this .npz (pickle-free)")
+    g.add_argument("--tensorboard", default=None, help="log the game to this TensorBoard folder")
+    g.add_argument("--certify-starts", type=int, default=64,
+                   help="start twists of the firm-grasp certificate (0: skip it)")
+    g.set_defaults(func=cmd_grasp)
+
+    b = sub.add_parser("bench", help="time the solver at its default settings")
+    _add_solver_args(b)
+    b.add_argument("--batch", type=int, default=8, help="grasps per solve")
+    b.add_argument("--objects", default="cube_small,cylinder_can,mug",
+                   help="comma-separated built-in objects or mesh files")
+    b.set_defaults(func=cmd_bench)
+
     o = sub.add_parser("objects", help="list the built-in objects")
     o.add_argument("--json", action="store_true")
     o.set_defaults(func=cmd_objects)
@@ -144,7 +287,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     from .config import ConfigError
     from .kinematics import ModelError
 
-    errors = [ConfigError, ModelError, FileNotFoundError]
+    errors = [ConfigError, ModelError, FileNotFoundError, ValueError]
     try:
         from .objects import ObjectError
 
@@ -154,6 +297,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         return int(args.func(args) or 0)
     except tuple(errors) as exc:
+        if args.verbose:
+            raise
         sys.stderr.write(f"g4g: error: {exc}\n")
         return 2
     except KeyboardInterrupt:

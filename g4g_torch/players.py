@@ -150,8 +150,9 @@ class Player1:
         ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
         once (None or zeros: the Player1 baseline).
         """
-        def fn(w):
-            f, groups = self.terms(state, w, points, centre, delta)
+        def fn(w, idx):
+            d = None if delta is None else delta[idx]
+            f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
             return f, torch.cat(list(groups.values()), dim=1)
 
         return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0)
@@ -209,8 +210,44 @@ class Player2:
             dirs.append(r / r.norm(dim=1, keepdim=True))
         return torch.cat(dirs).to(dtype=dtype, device=device)
 
-    def solve(self, hand: HandModel, ps: PointSet, points: Tensor, centre: Tensor) -> P2Result:
+    def reach(self, points: Tensor, centre: Tensor) -> Tensor:
+        """(B,) an upper bound on how far any object point moves under |delta_i| <= eps_i (m)."""
+        eps = self.eps.to(dtype=points.dtype, device=points.device)
+        c = centre.reshape(-1, 1, 3) if centre.dim() == 2 else centre.reshape(1, 1, 3)
+        r = (points - c).norm(dim=-1).max(dim=1).values
+        return eps[:3].norm() * r + eps[3:].norm()
+
+    def prune(self, ps: PointSet, points: Tensor, centre: Tensor) -> Tensor:
+        """Keep only the object points that some twist in the box can bring into a primitive.
+
+        A point whose clearance to every primitive exceeds :meth:`reach` stays collision-free
+        for every admissible delta, so dropping it changes no constraint (it is exact). The
+        kept points are padded per sample with copies of a kept point (harmless duplicates).
+
+        Returns:
+            (B, N', 3) points, N' <= N.
+        """
+        with torch.no_grad():
+            clearance = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
+            B, N = points.shape[:2]
+            clearance = clearance.reshape(B, -1, N).min(dim=1).values  # (B, N)
+            keep = clearance <= self.reach(points, centre).unsqueeze(1) + 1e-4
+            n_keep = keep.sum(1)
+            n_max = max(1, int(n_keep.max()))
+            if n_max >= N:
+                return points
+            # kept points first (stable), then pad with the closest point
+            order = torch.argsort((~keep).to(torch.int8), dim=1, stable=True)[:, :n_max]
+            closest = clearance.argmin(dim=1, keepdim=True).expand(-1, n_max)
+            pos = torch.arange(n_max, device=points.device).unsqueeze(0)
+            order = torch.where(pos < n_keep.unsqueeze(1), order, closest)
+            return torch.gather(points, 1, order.unsqueeze(-1).expand(-1, -1, 3))
+
+    def solve(self, hand: HandModel, ps: PointSet, points: Tensor, centre: Tensor,
+              prune: bool = True) -> P2Result:
         """Attack a batch of fixed hand point sets ``ps`` with object points (B, N, 3)."""
+        if prune:
+            points = self.prune(ps, points, centre)
         B, N, _ = points.shape
         S = self.starts
         dt, dev = points.dtype, points.device
@@ -223,10 +260,10 @@ class Player2:
         omega0 = E.s_O_inv(d0, eps)
         scale = self.objective_weight
 
-        def fn(w):
+        def fn(w, idx):
             delta = E.s_O(w, eps)
-            moved = move_object(P, c, delta)
-            g = torch.relu(-E.psi(spheres, ps.sphere_radii, foci, ps.ellipsoid_radii, moved))
+            moved = move_object(P[idx], c[idx] if c.dim() == 2 else c, delta)
+            g = torch.relu(-E.psi(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved))
             return -scale * ((delta / eps) ** 2).sum(1), g
 
         res = augmented_lagrangian(fn, omega0, self.settings)

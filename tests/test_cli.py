@@ -77,3 +77,48 @@ def test_bad_config_is_a_clear_error(tmp_path):
     r = g4g("robots", "check", str(p), "--json", check=False)
     assert r.returncode == 2 and "config.yaml" in r.stderr and "nothere.xml" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+FAST = ["--points", "64", "--p2-starts", "4", "--rounds", "2"]
+
+
+def test_grasp_json_npz_and_tensorboard(tmp_path):
+    import numpy as np
+
+    out, tb = tmp_path / "g.npz", tmp_path / "tb"
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "2", "--seed", "1", *FAST,
+            "--certify-starts", "4", "--out", str(out), "--tensorboard", str(tb), "--json")
+    doc = json.loads(r.stdout)
+    for k in ("num", "status_counts", "seconds", "grasps_per_second", "escape_median", "samples"):
+        assert k in doc
+    assert doc["num"] == 2 and len(doc["samples"]) == 2
+    s0 = doc["samples"][0]
+    assert len(s0["root_pose"]) == 7 and len(s0["joint_angles"]) == 8
+    with np.load(out, allow_pickle=False) as z:
+        assert str(z["robot"]) == "barrett" and str(z["object_name"]) == "cube_small"
+        assert z["qpos"].shape == (2, 15) and list(z["qpos_layout"][:3]) == ["root_x", "root_y", "root_z"]
+        assert list(z["joint_names"]) == list(s0["joint_angles"])
+        assert int(z["points_seed"]) == 1 and z["object_pose"].shape == (4, 4)
+        assert z["escape"].shape == (2,)
+    # TensorBoard scalars read back
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    ea = EventAccumulator(str(tb))
+    ea.Reload()
+    tags = ea.Tags()["scalars"]
+    med = [t for t in tags if t.endswith("delta_norm_median")]
+    assert med and len(ea.Scalars(med[0])) >= 1
+    assert any(t.endswith("frac_converged") for t in tags) and any("/trace/sample_0" in t for t in tags)
+
+
+def test_grasp_bad_object_is_a_clear_error():
+    r = g4g("grasp", "--robot", "barrett", "--object", "no_such_thing.stl", "--num", "1", check=False)
+    assert r.returncode == 2 and "no_such_thing.stl" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_bench_json():
+    r = g4g("bench", "--robot", "barrett", "--batch", "2", "--objects", "cube_small", *FAST, "--json")
+    doc = json.loads(r.stdout)
+    for k in ("grasps_per_second", "seconds_per_grasp", "batch", "threads"):
+        assert k in doc
+    assert doc["batch"] == 2 and doc["threads"] == 1

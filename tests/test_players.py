@@ -92,8 +92,8 @@ def test_al_solves_a_constrained_quadratic():
     # min (x-2)^2 s.t. x <= 1 (g = relu(x - 1)), per sample with different targets
     target = torch.tensor([2.0, 0.5, 3.0], dtype=DT)
 
-    def fn(w):
-        return (w[:, 0] - target) ** 2, torch.relu(w - 1.0)
+    def fn(w, idx):
+        return (w[:, 0] - target[idx]) ** 2, torch.relu(w - 1.0)
 
     res = augmented_lagrangian(fn, torch.zeros(3, 1, dtype=DT), ALSettings(tol=1e-7, inner_iters=50))
     assert torch.allclose(res.omega[:, 0], torch.tensor([1.0, 0.5, 1.0], dtype=DT), atol=1e-5)
@@ -106,7 +106,7 @@ def test_al_batched_equals_single():
     target = torch.tensor([2.0, 0.5, 3.0], dtype=DT)
 
     def make(t):
-        return lambda w: ((w[:, 0] - t) ** 2, torch.relu(w - 1.0))
+        return lambda w, idx: ((w[:, 0] - t[idx]) ** 2, torch.relu(w - 1.0))
 
     s = ALSettings(tol=1e-9, inner_iters=50)
     batch = augmented_lagrangian(make(target), torch.zeros(3, 1, dtype=DT), s)
@@ -154,3 +154,17 @@ def test_player1_nominal_constraint_is_per_pair(barrett):
     assert g.shape == (1, (barrett.K + barrett.L) * 2)
     assert int((g > 0).sum()) >= 2  # every penetrating pair is its own constraint
     assert "escape" not in groups  # the Player1 baseline has no escape term
+
+
+def test_pruning_is_exact():
+    ps = cage(open_face=(0, 1.0))
+    pts = cube_grid()[None]
+    p2 = Player2(EPS, ALSettings(), starts=6)
+    pruned = p2.prune(ps, pts, torch.zeros(1, 3, dtype=DT))
+    assert pruned.shape[1] <= pts.shape[1]
+    a = p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT), prune=True)
+    b = p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT), prune=False)
+    assert abs(float(a.norm[0]) - float(b.norm[0])) < 1e-4
+    # a far-away cloud is pruned to (padded) nothing that matters
+    far = pts + torch.tensor([1.0, 0, 0], dtype=DT)
+    assert p2.prune(ps, far, torch.tensor([[1.0, 0, 0]], dtype=DT)).shape[1] == 1

@@ -3,7 +3,7 @@
     Shadow Dexterous Hand E3M5, right hand, 24 joints, written for g4g_torch.
     Kinematics (joint origins, axes and limits) follow MuJoCo Menagerie shadow_hand/right_hand.xml
     (Apache-2.0). Collision geometry: primitives sized to the links (capsules for the phalanges,
-    boxes for the palm, a capsule for the forearm). Every joint has its own position actuator
+    a box and a capsule for the palm, a capsule for the forearm). Every joint has its own position actuator
     (no tendon coupling of J1/J2). The base body is rh_forearm (the reference's root body); the
     floating base is composed outside this file, so the forearm sits at the origin unrotated.
     Every hinge sits at the origin of its body. Fingertip sites rh_fftip ... rh_thtip mark the
@@ -37,16 +37,15 @@
     <body name="rh_forearm" childclass="shadow">
       <inertial mass="3" pos="0 0 0.09" diaginertia="0.0138 0.0138 0.00744"/>
       <geom name="rh_forearm_c" size="0.0675" fromto="0 0 0.0675 0 0 0.125"/>
-      <body name="rh_wrist" pos="0.01 0 0.21301">
+      <body name="rh_wrist" pos="0.01 0 0.21301" quat="0.707107 0 0 0.707107">
         <inertial mass="0.1" pos="0 0 0.029" quat="0.5 0.5 0.5 0.5" diaginertia="6.4e-05 4.38e-05 3.5e-05"/>
         <joint name="rh_WRJ2" class="wrist" axis="0 1 0" range="-0.523599 0.174533"/>
         <geom name="rh_wrist_c" size="0.0155" fromto="-0.019 0 0.004 0.024 0 0.004"/>
         <body name="rh_palm" pos="0 0 0.034">
           <inertial mass="0.3" pos="0 0 0.035" quat="1 0 0 1" diaginertia="0.0005287 0.0003581 0.000191"/>
           <joint name="rh_WRJ1" class="wrist" axis="1 0 0" range="-0.698132 0.488692"/>
-          <geom name="rh_palm_main" type="box" pos="0.011 0 0.0395" size="0.031 0.011 0.0505"/>
-          <geom name="rh_palm_lf" type="box" pos="-0.03 0 0.009" size="0.01 0.011 0.02"/>
-          <geom name="rh_palm_thenar" type="box" pos="0.0315 -0.0085 0.001" size="0.0105 0.0135 0.012"/>
+          <geom name="rh_palm_c" type="box" pos="0.011 0 0.045" size="0.031 0.011 0.045"/>
+          <geom name="rh_palm_base_c" size="0.015" fromto="-0.025 0 0 0.027 0 0"/>
           <body name="rh_ffknuckle" pos="0.033 0 0.095">
             <inertial pos="0 0 0" mass="0.008" diaginertia="3.2e-07 2.6e-07 2.6e-07"/>
             <joint name="rh_FFJ4" class="knuckle" axis="0 -1 0"/>
@@ -152,11 +151,10 @@
     <exclude body1="rh_palm" body2="rh_ffproximal"/>
     <exclude body1="rh_palm" body2="rh_mfproximal"/>
     <exclude body1="rh_palm" body2="rh_rfproximal"/>
-    <exclude body1="rh_palm" body2="rh_lfknuckle"/>
     <exclude body1="rh_palm" body2="rh_lfproximal"/>
     <exclude body1="rh_lfmetacarpal" body2="rh_lfproximal"/>
+    <exclude body1="rh_thproximal" body2="rh_thmiddle"/>
     <exclude body1="rh_wrist" body2="rh_forearm"/>
-    <exclude body1="rh_palm" body2="rh_forearm"/>
   </contact>
 
   <actuator>
