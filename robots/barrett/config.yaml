@@ -30,10 +30,12 @@ ellipsoids:
   - {frames: [finger_2_dist_link, finger_2_tip], radius: 0.0125}
   - {frames: [finger_3_med_link, finger_3_dist_link], radius: 0.015}
   - {frames: [finger_3_dist_link, finger_3_tip], radius: 0.0125}
-contacts:                     # in the fingertip pads (inner side of the distal curl)
-  - {frame: finger_1_tip, offset: [0.004328, -0.001125, 0], radius: 0.023}
-  - {frame: finger_2_tip, offset: [0.004328, -0.001125, 0], radius: 0.023}
-  - {frame: finger_3_tip, offset: [0.004328, -0.001125, 0], radius: 0.023}
+contacts:                     # in the fingertip pads (inner side of the distal curl); r' reaches
+                              # 3 mm beyond the pad (the official code's touch radius reaches 3 mm
+                              # beyond its joint sphere)
+  - {frame: finger_1_tip, offset: [0.004328, -0.001125, 0], radius: 0.0115}
+  - {frame: finger_2_tip, offset: [0.004328, -0.001125, 0], radius: 0.0115}
+  - {frame: finger_3_tip, offset: [0.004328, -0.001125, 0], radius: 0.0115}
 palm:
   frame: base_link
   offset: [0, 0, 0.079]         # centre of the palm face

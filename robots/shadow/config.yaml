@@ -51,12 +51,13 @@ ellipsoids:
   - {frames: [rh_thproximal, rh_thhub], radius: 0.0138}
   - {frames: [rh_thmiddle, rh_thdistal], radius: 0.0121}
   - {frames: [rh_thdistal, rh_thtip], radius: 0.0109}
-contacts:                     # in the distal pads, near the capsule ends (pad side is -y)
-  - {frame: rh_fftip, offset: [0, -0.002, -0.003], radius: 0.012}
-  - {frame: rh_mftip, offset: [0, -0.002, -0.003], radius: 0.012}
-  - {frame: rh_rftip, offset: [0, -0.002, -0.003], radius: 0.012}
-  - {frame: rh_lftip, offset: [0, -0.002, -0.003], radius: 0.012}
-  - {frame: rh_thtip, offset: [0, -0.003, -0.003], radius: 0.012}
+contacts:                     # in the distal pads, near the capsule ends (pad side is -y); r'
+                              # reaches 3 mm beyond the pad surface
+  - {frame: rh_fftip, offset: [0, -0.002, -0.003], radius: 0.0105}
+  - {frame: rh_mftip, offset: [0, -0.002, -0.003], radius: 0.0105}
+  - {frame: rh_rftip, offset: [0, -0.002, -0.003], radius: 0.0105}
+  - {frame: rh_lftip, offset: [0, -0.002, -0.003], radius: 0.0105}
+  - {frame: rh_thtip, offset: [0, -0.003, -0.003], radius: 0.011}
 self_collision:
   exclude:
     - [rh_ffknuckle, rh_mfknuckle]
