@@ -100,14 +100,22 @@ class Player1:
         settings: AL settings (C_tol, W1, ...).
         escape_min: 'hard' or 'smooth' min over pairs for ``phi(x_R, exp(delta)) <= 0``.
         smooth_tau: temperature of the smooth min (m).
+        escape_fractions: block the escape at these fractions s of delta, ``phi(x_R,
+            exp(s delta)) <= 0`` for each s (the paper: s = 1 only). Blocking only the end point
+            of the escape leaves every shorter twist along it free; blocking it early on the
+            path asks for a primitive close to the surface in that direction.
     """
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
-                 smooth_tau: float = 1e-3):
+                 smooth_tau: float = 1e-3, escape_fractions=(1.0,)):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
+        fr = tuple(float(f) for f in escape_fractions)
+        if not fr or any(not (0.0 < f <= 1.0) for f in fr):
+            raise ValueError(f"escape_fractions must be numbers in (0, 1], got {escape_fractions!r}")
         self.hand, self.settings = hand, settings
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
+        self.escape_fractions = fr
 
     def terms(self, state: RobotState, omega: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor]):
@@ -126,7 +134,8 @@ class Player1:
         return f, groups
 
     def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
-        """relu(phi(x_R, exp(delta))): (B, E) for delta (B, 6) or several escapes (B, E, 6).
+        """relu(phi(x_R, exp(s delta))): (B, E*F) for delta (B, 6) or several escapes (B, E, 6),
+        and the F escape fractions s.
 
         Zero twists (no escape to block) give zero violation.
         """
@@ -138,9 +147,10 @@ class Player1:
         for e in range(n_esc):
             d = delta[:, e]
             has = (d.abs().sum(1) > 0).to(points.dtype)
-            moved = move_object(points, centre, d)
-            phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
-            out.append(torch.relu(phi_d) * has)
+            for frac in self.escape_fractions:
+                moved = move_object(points, centre, frac * d)
+                phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+                out.append(torch.relu(phi_d) * has)
         return torch.stack(out, dim=1)
 
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,

@@ -46,6 +46,7 @@ class GraspSolverCfg:
     inner_iters: int = 30  #: L-BFGS iterations per AL step
     p2_starts: int = 8  #: Player 2's multi-start twists
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
+    escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
     smooth_tau: float = 1e-3  #: smooth-min temperature (m)
@@ -132,7 +133,8 @@ class GraspSolver:
         if hand.config.palm is None:
             raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
         self.hand = hand
-        self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau)
+        self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
+                               self.cfg.escape_fractions)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property

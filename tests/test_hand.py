@@ -136,3 +136,19 @@ def test_palm_pose():
     R, c = hand.palm_pose()
     assert R.shape == (1, 3, 3) and c.shape == (1, 3)
     assert torch.allclose(c[0], torch.tensor([0, 0, 0.05], dtype=torch.float64))
+
+
+def test_grasp_energy_is_a_differentiable_loss():
+    from g4g_torch.losses import GraspEnergy
+
+    hand = toy()
+    loss = GraspEnergy(hand)
+    trans, quat, q = random_state(hand, 3, seed=5)
+    pts = torch.randn(3, 40, 3, dtype=torch.float64) * 0.05
+    inputs = tuple(x.clone().requires_grad_(True) for x in (trans, quat, q))
+    out = loss(*inputs, pts)
+    assert set(out) == {"J", "penetration", "self_penetration", "total"}
+    assert all(v.shape == (3,) for v in out.values())
+    assert torch.autograd.gradcheck(lambda t, r, qq: loss(t, r, qq, pts)["total"], inputs, eps=1e-6, atol=1e-5)
+    loss = loss.to(torch.float32)
+    assert loss.hand.dtype == torch.float32
