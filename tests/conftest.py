@@ -41,3 +41,9 @@ def shipped_robots():
     from g4g_torch.robots_registry import list_robots
 
     return list_robots()
+
+
+@pytest.fixture
+def gen():
+    """A seeded CPU generator."""
+    return torch.Generator().manual_seed(0)

@@ -11,11 +11,6 @@ from g4g_torch.se3 import se3_exp, transform_points
 DT = torch.float64
 
 
-@pytest.fixture
-def gen():
-    return torch.Generator().manual_seed(0)
-
-
 def _randn(gen, *shape, scale=1.0):
     return scale * torch.randn(*shape, generator=gen, dtype=DT)
 
