@@ -118,7 +118,7 @@ def _set_threads(n: Optional[int]) -> int:
 def _solver_cfg(args):
     from .solver import GraspSolverCfg
 
-    kw = dict(method=args.method, device=args.device, num_points=args.points)
+    kw = dict(method=args.method, device=args.device, num_points=args.points, threads=args.threads)
     if getattr(args, "p2_starts", None):
         kw["p2_starts"] = args.p2_starts
     if getattr(args, "memory", None):

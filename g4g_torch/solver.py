@@ -54,6 +54,8 @@ class GraspSolverCfg:
     jitter_translation: float = 0.01  #: init jitter (m)
     device: str = "cpu"
     dtype: str = "float64"
+    threads: Optional[int] = 1  #: torch CPU threads during a solve (restored after); None: leave as is.
+    #: The tensors are small, so one thread is faster than several on a CPU.
 
     def __post_init__(self):
         if self.method not in ("game", "player1"):
@@ -171,6 +173,15 @@ class GraspSolver:
         """Synthesise ``num_grasps`` grasps of ``obj``. The same seed gives the same result."""
         if num_grasps < 1:
             raise ValueError(f"num_grasps must be >= 1, got {num_grasps}")
+        threads = torch.get_num_threads()
+        if self.cfg.threads is not None:
+            torch.set_num_threads(int(self.cfg.threads))
+        try:
+            return self._solve(obj, num_grasps, seed, on_round)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _solve(self, obj, num_grasps, seed, on_round) -> GraspResult:
         t0 = time.perf_counter()
         points, centre, state, omega0 = self.prepare(obj, num_grasps, seed)
         B = num_grasps
