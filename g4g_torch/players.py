@@ -193,7 +193,7 @@ class Player2:
         objective_weight: w in ``-w sum (delta_i / eps_i)^2``.
     """
 
-    def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 8, start_scale: float = 0.5,
+    def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 4, start_scale: float = 0.5,
                  seed: int = 0, objective_weight: float = 1e-6):
         self.eps = torch.as_tensor(eps, dtype=torch.float64)
         if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
