@@ -79,7 +79,7 @@ def save_figure_atomic(fig, out: os.PathLike, dpi: int = 110):
 
 
 def draw_hand(hand: HandModel, out: os.PathLike, q: Optional[np.ndarray] = None,
-              views: Sequence[tuple] = ((20, -60), (20, 30), (80, -90))):
+              views: Sequence[tuple] = ((20, -60), (20, 30), (0, 0))):
     """Draw the hand at joint angles q (default: init) with its collision geometry and point set."""
     import matplotlib
 
