@@ -45,8 +45,9 @@ class GraspSolverCfg:
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
     p2_starts: int = 4  #: Player 2's multi-start twists. Measured on 24 Player1 grasps (barrett;
-    #: cube_small, cylinder_can, mug): the median escape found was 0.0187 / 0.0191 / 0.0193 /
-    #: 0.0191 / 0.0191 with 1 / 2 / 4 / 8 / 64 starts, at 46 / 71 / 79 / 151 / 826 ms per grasp.
+    #: cube_small, cylinder_can, mug; experiments/p2_starts.py): the median escape found was
+    #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
+    #: 39 / 60 / 68 / 117 / 792 ms per grasp.
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
