@@ -20,7 +20,6 @@ import torch
 
 
 def main(argv=None) -> int:
-    from g4g_torch.al import ALSettings
     from g4g_torch.objects import ObjectModel
     from g4g_torch.players import Player2
     from g4g_torch.render import save_figure_atomic

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Optional
 
@@ -15,7 +15,6 @@ import numpy as np
 import torch
 import trimesh
 
-from .config import HandConfig
 from .hand import HandModel
 from .kinematics import build_kinematic_tree, default_base, load_mj_model
 from .robots_registry import reference_dir

@@ -137,7 +137,6 @@ def _check_device(device: str):
 
 def cmd_grasp(args) -> int:
     import numpy as np
-    import torch
 
     from . import __version__
     from .io import save_grasps
@@ -187,8 +186,6 @@ def cmd_grasp(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    import torch
-
     from .objects import load_object
     from .solver import GraspSolver
 

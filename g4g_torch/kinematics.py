@@ -11,7 +11,6 @@ frame that carries the body (``T(p) R(q) T(-p)``).
 from __future__ import annotations
 
 import os
-import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path

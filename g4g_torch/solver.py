@@ -6,22 +6,20 @@
 """
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Union
 
 import torch
 from torch import Tensor
 
-from . import energies as E
 from .al import ALSettings
 from .hand import HandModel
 from .ibr import STATUS_NAMES, IBRSettings, ibr
 from .init import InitSettings, initial_poses, rotation_window
 from .objects import ObjectModel
-from .players import Player1, Player2, RobotState, move_object
-from .se3 import matrix_to_quaternion
+from .players import Player1, Player2, RobotState
+from .se3 import matrix_to_quaternion, quaternion_to_matrix
 
 __all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify"]
 
@@ -238,8 +236,6 @@ def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, se
     if centre is None:
         lo, hi = points.min(dim=1).values, points.max(dim=1).values
         centre = (lo + hi) / 2
-    from .se3 import quaternion_to_matrix
-
     with torch.no_grad():
         ps = hand(result.root_pos.to(dt), quaternion_to_matrix(result.root_quat.to(dt)), result.joint_angles.to(dt))
     return p2.solve(hand, ps, points, centre.to(dt)).norm.detach().cpu()

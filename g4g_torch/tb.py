@@ -7,9 +7,7 @@ show as flat and zig-zag lines).
 """
 from __future__ import annotations
 
-from typing import Dict, Optional
-
-import torch
+from typing import Dict
 
 __all__ = ["RoundLogger"]
 

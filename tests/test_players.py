@@ -1,6 +1,4 @@
 """Player 2 on cages whose answer is known, Player 1's constraint semantics, the AL solver."""
-import math
-
 import pytest
 import torch
 
