@@ -122,3 +122,12 @@ def test_bench_json():
     for k in ("grasps_per_second", "seconds_per_grasp", "batch", "threads"):
         assert k in doc
     assert doc["batch"] == 2 and doc["threads"] == 1
+
+
+def test_grasp_cuda_without_cuda_is_a_clear_error():
+    import torch
+
+    if torch.cuda.is_available():
+        pytest.skip("CUDA is available here")
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--device", "cuda", check=False)
+    assert r.returncode == 2 and "CUDA is not available" in r.stderr and "Traceback" not in r.stderr
