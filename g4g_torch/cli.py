@@ -213,6 +213,16 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_viz(args) -> int:
+    from .render import draw_grasp
+
+    if not str(args.out).lower().endswith(".png"):
+        raise ValueError(f"--out {args.out}: only .png output is supported")
+    draw_grasp(args.file, args.index, args.out)
+    _emit({"out": str(args.out), "index": args.index}, args.json, f"wrote {args.out}")
+    return 0
+
+
 def _add_solver_args(p):
     p.add_argument("--robot", required=True, help="a shipped robot's name or a config.yaml path")
     p.add_argument("--method", choices=["game", "player1"], default="game")
@@ -266,6 +276,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--objects", default="cube_small,cylinder_can,mug",
                    help="comma-separated built-in objects or mesh files")
     b.set_defaults(func=cmd_bench)
+
+    v = sub.add_parser("viz", help="draw one grasp of a grasp file to a PNG (headless)")
+    v.add_argument("file", help="a .npz written by g4g grasp --out")
+    v.add_argument("--index", type=int, default=0)
+    v.add_argument("--out", required=True, help="output .png")
+    v.add_argument("--json", action="store_true")
+    v.set_defaults(func=cmd_viz)
 
     o = sub.add_parser("objects", help="list the built-in objects")
     o.add_argument("--json", action="store_true")

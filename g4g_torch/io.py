@@ -15,7 +15,7 @@ from typing import Dict, Optional
 
 import numpy as np
 
-__all__ = ["save_grasps", "load_grasps", "atomic_savez"]
+__all__ = ["save_grasps", "load_grasps", "load_scene", "atomic_savez"]
 
 
 def atomic_savez(path, arrays: Dict[str, np.ndarray]):
@@ -50,6 +50,8 @@ def save_grasps(path, result, hand, obj, cfg, escape: Optional[np.ndarray] = Non
         "object_path": np.array("" if obj.path is None else str(obj.path)),
         "object_scale": np.array(float(obj.scale)),
         "object_pose": np.eye(4),
+        "object_surface_samples": np.array(int(obj.num_surface_samples)),
+        "object_surface_seed": np.array(int(obj.surface_seed)),
         "points_seed": np.array(int(result.points_seed)),
         "num_points": np.array(int(result.object_points.shape[1])),
         "method": np.array(cfg.method),
@@ -84,3 +86,31 @@ def load_grasps(path) -> Dict[str, np.ndarray]:
     if str(data.get("format", "")) != "g4g_torch.grasps/1":
         raise ValueError(f"{path}: not a g4g_torch grasp file (key 'format' is {data.get('format')!r})")
     return data
+
+
+def load_scene(path, dtype=None):
+    """Rebuild the scene of a grasp file: (data, hand, object, clouds (B, N, 3)).
+
+    The robot is a shipped name, else the config path it was made with; the object is a
+    built-in name, or its mesh path and scale; the clouds are redrawn from the point-cloud seed
+    exactly as the solver drew them.
+    """
+    import torch
+
+    from .hand import HandModel
+    from .objects import load_object
+    from .robots_registry import list_robots
+
+    dtype = dtype or torch.float64
+    data = load_grasps(path)
+    robot = str(data["robot"])
+    hand = HandModel(robot if robot in list_robots() else str(data["robot_config"]), dtype=dtype)
+    if list(data["joint_names"]) != hand.joint_names:
+        raise ValueError(f"{path}: joint_names in the file do not match robot {robot!r}")
+    obj = load_object(str(data["object_path"]) or str(data["object_name"]), scale=float(data["object_scale"]),
+                      num_surface_samples=int(data["object_surface_samples"]),
+                      surface_seed=int(data["object_surface_seed"]))
+    B = data["qpos"].shape[0]
+    gen = torch.Generator().manual_seed(int(data["points_seed"]))
+    clouds = obj.sample_points(int(data["num_points"]), generator=gen, batch=B, dtype=dtype)
+    return data, hand, obj, clouds

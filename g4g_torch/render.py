@@ -110,3 +110,42 @@ def draw_hand(hand: HandModel, out: os.PathLike, q: Optional[np.ndarray] = None,
     fig.tight_layout()
     save_figure_atomic(fig, out)
     plt.close(fig)
+
+
+def draw_grasp(path, index: int, out: os.PathLike):
+    """Draw grasp ``index`` of a grasp file: the hand's point set and the object's point cloud.
+
+    The scene is rebuilt from the file: the robot (a shipped name, else the config path it was
+    made with), the object (built-in name, or mesh path and scale) and the point-cloud seed.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io import load_scene
+    from .se3 import quaternion_to_matrix
+
+    g, hand, obj, clouds = load_scene(path)
+    B = g["qpos"].shape[0]
+    if not (0 <= index < B):
+        raise ValueError(f"{path}: --index {index} is out of range; the file holds {B} grasps (0..{B - 1})")
+    robot = str(g["robot"])
+    cloud = clouds[index].numpy()
+    qpos = torch.as_tensor(g["qpos"][index:index + 1], dtype=torch.float64)
+    with torch.no_grad():
+        ps = hand(qpos[:, :3], quaternion_to_matrix(qpos[:, 3:7]), qpos[:, 7:])
+    fig = plt.figure(figsize=(10, 5.4))
+    for i, (elev, azim) in enumerate(((20, -60), (20, 120))):
+        ax = fig.add_subplot(1, 2, i + 1, projection="3d")
+        draw_point_set(ax, ps, object_points=cloud)
+        _equal_axes(ax, np.concatenate([cloud, ps.contacts[0].numpy()]))
+        ax.view_init(elev=elev, azim=azim)
+        if i == 0:
+            ax.legend(loc="upper left", fontsize=7)
+    status = str(g["status"][index])
+    esc = float(g["escape"][index])
+    fig.suptitle(f"{robot} / {g['object_name']} / grasp {index}: {status}, escape {esc:.4g}", fontsize=10)
+    fig.tight_layout()
+    save_figure_atomic(fig, out)
+    plt.close(fig)

@@ -109,6 +109,12 @@ def test_grasp_json_npz_and_tensorboard(tmp_path):
     med = [t for t in tags if t.endswith("delta_norm_median")]
     assert med and len(ea.Scalars(med[0])) >= 1
     assert any(t.endswith("frac_converged") for t in tags) and any("/trace/sample_0" in t for t in tags)
+    # the file rebuilds the scene: draw grasp 1
+    png = tmp_path / "g1.png"
+    g4g("viz", str(out), "--index", "1", "--out", str(png))
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    r = g4g("viz", str(out), "--index", "5", "--out", str(png), check=False)
+    assert r.returncode == 2 and "out of range" in r.stderr
 
 
 def test_grasp_bad_object_is_a_clear_error():

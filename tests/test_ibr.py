@@ -149,3 +149,15 @@ def test_game_result_fields(cube):
     assert r.rounds.max() <= 2 and r.delta.shape == (2, 6)
     assert set(r.violation) >= {"nominal", "self"}
     assert r.seconds > 0 and r.J.shape == (2,)
+
+
+def test_grasp_file_rebuilds_the_scene(cube, tmp_path):
+    from g4g_torch.io import load_scene, save_grasps
+
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", **SMALL))
+    r = s.solve(cube, num_grasps=2, seed=7)
+    save_grasps(tmp_path / "g.npz", r, s.hand, cube, s.cfg)
+    data, hand, obj, clouds = load_scene(tmp_path / "g.npz")
+    assert torch.equal(clouds.to(r.object_points.dtype), r.object_points)
+    assert data["qpos"].shape == (2, 15) and list(data["status"]) == r.status
+    assert not list(tmp_path.glob(".tmp_*"))
