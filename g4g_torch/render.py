@@ -139,7 +139,8 @@ def draw_grasp(path, index: int, out: os.PathLike):
     for i, (elev, azim) in enumerate(((20, -60), (20, 120))):
         ax = fig.add_subplot(1, 2, i + 1, projection="3d")
         draw_point_set(ax, ps, object_points=cloud)
-        _equal_axes(ax, np.concatenate([cloud, ps.contacts[0].numpy()]))
+        _equal_axes(ax, np.concatenate([cloud, ps.contacts[0].numpy(), ps.spheres[0].numpy(),
+                                        ps.foci[0].reshape(-1, 3).numpy()]))
         ax.view_init(elev=elev, azim=azim)
         if i == 0:
             ax.legend(loc="upper left", fontsize=7)
