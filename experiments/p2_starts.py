@@ -57,7 +57,8 @@ def main(argv=None) -> int:
             dt = (time.perf_counter() - t0) / r.num
             for i in range(r.num):
                 rows.append({"robot": hand.name, "object": o, "grasp": i, "starts": S,
-                             "escape": float(res.norm[i]), "seconds_per_grasp": dt})
+                             "escape": float(res.norm[i]), "feasible": bool(res.feasible[i]),
+                             "seconds_per_grasp": dt})
         sel = [x["escape"] for x in rows if x["starts"] == S]
         print(f"starts {S:3d}: median escape {np.median(sel):.5f}", file=sys.stderr)
     out = Path(args.out)

@@ -165,15 +165,19 @@ def cmd_grasp(args) -> int:
     if args.out:
         save_grasps(args.out, res, solver.hand, obj, cfg, escape=escape, version=__version__)
         logger.info("wrote %s", args.out)
+    def finite(x):
+        return float(x) if np.isfinite(x) else None  # JSON has no infinity: null
+
     summary = {
         "robot": res.robot, "object": obj.name, "method": cfg.method, "num": res.num,
         "status_counts": res.status_counts(), "seconds": res.seconds,
         "grasps_per_second": res.num / res.seconds, "seconds_per_grasp": res.seconds / res.num,
-        "escape_median": None if escape is None else float(np.median(escape)),
+        "escape_median": None if escape is None else finite(np.median(escape)),
         "firm_fraction": None if escape is None else float(np.mean(escape < cfg.ibr_eps)),
+        "stuck": None if escape is None else int(np.sum(~np.isfinite(escape))),
         "samples": [{"root_pose": res.root_pos[i].tolist() + res.root_quat[i].tolist(),
                      "joint_angles": res.joint_dict(i), "status": res.status[i],
-                     "escape": None if escape is None else float(escape[i]),
+                     "escape": None if escape is None else finite(escape[i]),
                      "J": float(res.J[i]), "penetration_m": float(res.violation["nominal"][i])}
                     for i in range(res.num)],
     }

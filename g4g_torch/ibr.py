@@ -9,7 +9,9 @@ Round t: Player 1 answers delta^{t-1}, then Player 2 attacks x_R^t. Per sample t
   The paper tests the change of the norm; that stops every game whose escape jumps between
   corners of the eps box (equal norms, new directions), which is when the game is still being
   played. ``stall_on_norm=True`` restores the paper's test;
-* ``max_rounds``: T rounds played.
+* ``max_rounds``: T rounds played;
+* ``infeasible``: Player 2 found no collision-free start at all: Player 1's grasp penetrates the
+  object, so delta = 0 says nothing about firmness (it is not counted as converged).
 
 The best iterate of each sample (the hand state with the smallest escape among the rounds whose
 Player-1 solution is free of penetration, else the least penetrating) is what is returned.
@@ -27,7 +29,7 @@ from .players import Player1, Player2, RobotState
 
 __all__ = ["IBRSettings", "IBROutcome", "ibr", "STATUS_NAMES"]
 
-STATUS_NAMES = ("converged", "cycle", "stalled", "max_rounds", "player1")
+STATUS_NAMES = ("converged", "cycle", "stalled", "max_rounds", "player1", "infeasible")
 RUNNING = -1
 
 
@@ -114,14 +116,18 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         best_round[bi] = t
         # stop rules
         st = torch.full_like(idx, RUNNING)
-        conv = n_new < settings.eps
+        feasible = getattr(r2, "feasible", None)
+        if feasible is None:
+            feasible = torch.ones_like(n_new, dtype=torch.bool)
+        conv = (n_new < settings.eps) & feasible
         st[conv] = STATUS_NAMES.index("converged")
+        st[~feasible] = STATUS_NAMES.index("infeasible")
         if t >= 3:
-            cyc = (~conv) & (_cos(d_new, delta_2[idx]) > settings.cycle_cos) & \
+            cyc = (~conv) & feasible & (_cos(d_new, delta_2[idx]) > settings.cycle_cos) & \
                   (_cos(d_new, delta[idx]) < settings.cycle_anti_cos)
             st[cyc & (st == RUNNING)] = STATUS_NAMES.index("cycle")
         change = (n_new - n_old).abs() if settings.stall_on_norm else (d_new - delta[idx]).norm(dim=1)
-        stall = (~conv) & (change < settings.eps_prime)
+        stall = (~conv) & feasible & (change < settings.eps_prime)
         st[stall & (st == RUNNING)] = STATUS_NAMES.index("stalled")
         if t == settings.T:
             st[st == RUNNING] = STATUS_NAMES.index("max_rounds")

@@ -227,7 +227,8 @@ def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, se
     the grasp's own point cloud and reports the largest collision-free escape |delta| it finds.
 
     Returns:
-        (B,) the escape |delta| (0 where none was found).
+        (B,) the escape |delta|; ``inf`` where no start ends collision-free, which happens when
+        the grasp itself penetrates the object (such a grasp is stuck, not firm).
     """
     dt = hand.dtype
     eps = eps if eps is not None else [0.01] * 3 + [0.005] * 3
@@ -238,4 +239,6 @@ def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, se
         centre = (lo + hi) / 2
     with torch.no_grad():
         ps = hand(result.root_pos.to(dt), quaternion_to_matrix(result.root_quat.to(dt)), result.joint_angles.to(dt))
-    return p2.solve(hand, ps, points, centre.to(dt)).norm.detach().cpu()
+    res = p2.solve(hand, ps, points, centre.to(dt))
+    esc = torch.where(res.feasible, res.norm, torch.full_like(res.norm, float("inf")))
+    return esc.detach().cpu()

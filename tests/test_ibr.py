@@ -22,6 +22,7 @@ SCRIPTS = {
     1: [A, -A, A, -A],  # alternates: a cycle at round 3
     2: [A * 2, A * 2, A * 2],  # no change: stalled at round 2
     3: [d(0.01, 0, 0, 0, 0, 0), d(0, 0.002, 0, 0, 0, 0), d(0, 0, 0.009, 0, 0, 0), d(0, 0, 0, 0.003, 0, 0)],
+    4: [d(0, 0, 0, 0, 0, 0)],  # Player 2 finds no collision-free start: the grasp penetrates
 }
 
 
@@ -61,7 +62,9 @@ class FakeP2:
             out.append(SCRIPTS[i][min(r, len(SCRIPTS[i]) - 1)])
             self.round[i] = r + 1
         delta = torch.stack(out)
-        return SimpleNamespace(delta=delta, mu_norm=torch.zeros(len(ids)), rho=torch.ones(len(ids)), fevals=1)
+        feasible = torch.tensor([i != 4 for i in ids])
+        return SimpleNamespace(delta=delta, mu_norm=torch.zeros(len(ids)), rho=torch.ones(len(ids)), fevals=1,
+                               feasible=feasible)
 
 
 def run(T=4, **kw):
@@ -77,8 +80,8 @@ def run(T=4, **kw):
 def test_stop_rules_and_classification():
     out, _ = run()
     status = [STATUS_NAMES[i] for i in out.status.tolist()]
-    assert status == ["converged", "cycle", "stalled", "max_rounds"]
-    assert out.rounds.tolist() == [2, 3, 2, 4]
+    assert status == ["converged", "cycle", "stalled", "max_rounds", "infeasible"]
+    assert out.rounds.tolist() == [2, 3, 2, 4, 1]
 
 
 def test_best_iterate_is_the_smallest_escape():

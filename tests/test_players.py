@@ -166,3 +166,23 @@ def test_pruning_is_exact():
     # a far-away cloud is pruned to (padded) nothing that matters
     far = pts + torch.tensor([1.0, 0, 0], dtype=DT)
     assert p2.prune(ps, far, torch.tensor([[1.0, 0, 0]], dtype=DT)).shape[1] == 1
+
+
+def test_certificate_free_object_escapes_fully_and_penetration_is_stuck(barrett):
+    from types import SimpleNamespace
+
+    from g4g_torch.solver import certify
+
+    q = barrett.q_init[None]
+    pose = dict(root_pos=torch.zeros(1, 3, dtype=DT), root_quat=torch.tensor([[1.0, 0, 0, 0]], dtype=DT),
+                joint_angles=q)
+    # a small cloud far from the hand: every twist in the box is free -> the box's corner
+    far = cube_grid()[None] * 0.5 + torch.tensor([1.0, 0, 0], dtype=DT)
+    esc = certify(barrett, SimpleNamespace(object_points=far, **pose), starts=4)
+    corner = float(torch.tensor([0.01] * 3 + [0.005] * 3).norm())
+    assert abs(float(esc[0]) - corner) < 2e-3
+    # a cloud through the palm: no collision-free start exists -> inf (stuck, not firm)
+    ps = barrett(pose["root_pos"], torch.eye(3, dtype=DT)[None], q)
+    inside = ps.spheres[0, :1] + 1e-3 * cube_grid()
+    esc = certify(barrett, SimpleNamespace(object_points=inside[None], **pose), starts=4)
+    assert torch.isinf(esc[0])
