@@ -22,7 +22,7 @@ from torch import Tensor
 from .hand import HandModel
 from .se3 import so3_exp
 
-__all__ = ["InitSettings", "initial_poses"]
+__all__ = ["InitSettings", "initial_poses", "back_off"]
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,8 @@ def initial_poses(hand: HandModel, points: Tensor, centre: Tensor, axes: Tensor,
         settings: jitter.
         generator: CPU torch.Generator (the seed of the batch).
     Returns:
-        (trans (B,3), rot (B,3,3)) of the base, and q (B, M) initial joint angles.
+        (trans (B,3), rot (B,3,3)) of the base, q (B, M) initial joint angles, and the approach
+        direction (B, 3) in the world.
     """
     B = points.shape[0]
     dt, dev = points.dtype, points.device
@@ -74,7 +75,32 @@ def initial_poses(hand: HandModel, points: Tensor, centre: Tensor, axes: Tensor,
         palm_pos = palm_pos + torch.randn(B, 3, generator=generator, dtype=torch.float64).to(dt).to(dev) \
             * settings.jitter_translation
     trans = palm_pos - (R_base @ p_bp[0].unsqueeze(-1)).squeeze(-1)
-    return trans, R_base, q0
+    return trans, R_base, q0, approach
+
+
+def back_off(hand: HandModel, trans: Tensor, rot: Tensor, q: Tensor, points: Tensor, approach: Tensor,
+             step: float = 0.01, max_steps: int = 10) -> Tensor:
+    """Move each start back along its approach until its point set is free of the object.
+
+    The palm placement only accounts for the object's extent towards the palm; fingers can
+    still start inside the object (a thin object between pre-shaped fingers, say), and Player 1
+    rarely recovers from a deep start. Up to ``max_steps`` steps of ``step`` metres.
+
+    Returns:
+        (B, 3) translations.
+    """
+    from . import energies as E
+
+    trans = trans.clone()
+    with torch.no_grad():
+        for _ in range(max_steps):
+            ps = hand(trans, rot, q)
+            pen = E.penetration_depth(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
+            bad = pen > 0
+            if not bool(bad.any()):
+                break
+            trans[bad] -= step * approach[bad]
+    return trans
 
 
 def rotation_window(hand: HandModel, dtype, device) -> Tensor:

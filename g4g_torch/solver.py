@@ -16,7 +16,7 @@ from torch import Tensor
 from .al import ALSettings
 from .hand import HandModel
 from .ibr import STATUS_NAMES, IBRSettings, ibr
-from .init import InitSettings, initial_poses, rotation_window
+from .init import InitSettings, back_off, initial_poses, rotation_window
 from .objects import ObjectModel
 from .players import Player1, Player2, RobotState
 from .se3 import matrix_to_quaternion, quaternion_to_matrix
@@ -158,7 +158,8 @@ class GraspSolver:
         centre = centre.to(dtype=dt, device=dev)
         axes = axes.to(dtype=dt, device=dev)
         init = InitSettings(jitter_rotation=cfg.jitter_rotation, jitter_translation=cfg.jitter_translation)
-        trans, R0, q0 = initial_poses(hand, points, centre, axes, init, g)
+        trans, R0, q0, approach = initial_poses(hand, points, centre, axes, init, g)
+        trans = back_off(hand, trans, R0, q0, points, approach)
         B, M = num_grasps, hand.dof
         tw = hand.config.init.translation_window
         rw = rotation_window(hand, dt, dev)

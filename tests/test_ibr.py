@@ -164,3 +164,18 @@ def test_grasp_file_rebuilds_the_scene(cube, tmp_path):
     assert torch.equal(clouds.to(r.object_points.dtype), r.object_points)
     assert data["qpos"].shape == (2, 15) and list(data["status"]) == r.status
     assert not list(tmp_path.glob(".tmp_*"))
+
+
+def test_initial_poses_start_free_of_the_object():
+    from g4g_torch import energies as E
+
+    # without the back-off, all of these shadow starts begin inside the cube (thumb opposed in
+    # front of the palm)
+    s = GraspSolver("shadow", GraspSolverCfg(num_points=256))
+    obj = ObjectModel.builtin("cube_small", num_surface_samples=8192)
+    points, centre, state, omega0 = s.prepare(obj, 6, seed=0)
+    trans, rot, q = state.pose(omega0)
+    with torch.no_grad():
+        ps = s.hand(trans, rot, q)
+        pen = E.penetration_depth(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
+    assert bool((pen <= 1e-6).all()), pen
