@@ -6,7 +6,7 @@ each grasp with 1, 2, 4, ... starts. Writes a CSV (one row per grasp and number 
 PNG of the median escape found and the time per grasp against the number of starts.
 
     python experiments/p2_starts.py --robot barrett --out experiments/results/p2_starts
-    python experiments/p2_starts.py --quick --out /tmp/p2     # a small run, for CI
+    python experiments/p2_starts.py --quick --out p2_quick   # a small run, for CI
 """
 import argparse
 import csv

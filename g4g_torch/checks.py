@@ -97,6 +97,11 @@ def _rot_angle(R: np.ndarray) -> float:
     return float(math.acos(max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0))))
 
 
+_SURFACE_TYPES = {int(t) for t in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                    mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_BOX,
+                                    mujoco.mjtGeom.mjGEOM_ELLIPSOID, mujoco.mjtGeom.mjGEOM_MESH)}
+
+
 def _geom_mesh(m: mujoco.MjModel, g: int) -> Optional[trimesh.Trimesh]:
     """A geom's surface as a trimesh in the geom frame (None for planes and heightfields)."""
     t, s = int(m.geom_type[g]), m.geom_size[g]
@@ -127,7 +132,7 @@ def collision_geoms(hand: HandModel) -> List[int]:
     bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in hand.tree.body_parent}
     return [g for g in range(m.ngeom)
             if int(m.geom_bodyid[g]) in bodies and (m.geom_contype[g] or m.geom_conaffinity[g])
-            and _geom_mesh(m, g) is not None]
+            and int(m.geom_type[g]) in _SURFACE_TYPES]
 
 
 def sample_collision_surface(hand: HandModel, q: np.ndarray, n: int = 20000, seed: int = 0) -> np.ndarray:

@@ -49,8 +49,7 @@ def cmd_robots_check(args) -> int:
     from .checks import robot_check
     from .hand import HandModel
 
-    hand = HandModel.from_name(args.name) if "/" not in args.name and not args.name.endswith(
-        (".yaml", ".yml")) else HandModel.from_config(args.name)
+    hand = HandModel(args.name)
     logger.info("checking %s (%d DoF)", hand.name, hand.dof)
     res = robot_check(hand, fk_samples=args.fk_samples, coverage_samples=args.coverage_samples)
 
@@ -77,8 +76,7 @@ def cmd_robots_show(args) -> int:
     from .hand import HandModel
     from .render import draw_hand
 
-    hand = HandModel.from_name(args.name) if "/" not in args.name and not args.name.endswith(
-        (".yaml", ".yml")) else HandModel.from_config(args.name)
+    hand = HandModel(args.name)
     q = None
     if args.pose == "zero":
         import numpy as np

@@ -178,8 +178,7 @@ class HandModel(nn.Module):
         def excluded(fa, fb) -> bool:
             if adjacent(fa, fb):
                 return True
-            return any(frozenset((body[a], body[b])) in excl or (body[a] == body[b] and frozenset((body[a],)) in excl)
-                       for a in fa for b in fb)
+            return any(frozenset((body[a], body[b])) in excl for a in fa for b in fb)
 
         sf = [(s.frame,) for s in cfg.spheres]
         ef = [e.frames for e in cfg.ellipsoids]

@@ -104,6 +104,6 @@ def back_off(hand: HandModel, trans: Tensor, rot: Tensor, q: Tensor, points: Ten
 
 
 def rotation_window(hand: HandModel, dtype, device) -> Tensor:
-    """(3,) half-widths of the base rotation window (rad), below pi to keep Euler angles regular."""
+    """(3,) half-widths of the base rotation window (rad), at most pi."""
     w = torch.tensor(hand.config.init.rotation_window, dtype=dtype, device=device)
     return w.clamp(max=math.pi)

@@ -92,13 +92,13 @@ class GraspResult:
     joint_angles: Tensor  #: (B, M) in joint_names order
     status: List[str]  #: per sample: converged, cycle, stalled, max_rounds, or player1
     rounds: Tensor  #: (B,) IBR rounds played
-    delta: Tensor  #: (B, 6) Player 2's last escape against the returned grasp
+    delta: Tensor  #: (B, 6) Player 2's last escape against the returned grasp (NaN for player1;
+    #: use :func:`certify` for an escape that does not depend on the method)
     delta_norm: Tensor  #: (B,) |delta|
     J: Tensor  #: (B,) contact objective
     violation: Dict[str, Tensor]  #: per constraint group (B,): nominal penetration (m), self (m)
     seconds: float  #: wall time of the solve
-    seed: int  #: seed of the point clouds and the jitter
-    points_seed: int
+    points_seed: int  #: seed of the point clouds and the init jitter
     object_points: Tensor = field(repr=False)  #: (B, N, 3) the clouds used
     log: List[Dict[str, object]] = field(default_factory=list, repr=False)
 
@@ -196,12 +196,8 @@ class GraspSolver:
             status = [STATUS_NAMES[i] for i in out.status.tolist()]
             rounds, log = out.rounds, out.log
         else:
-            r1 = self.player1.solve(state, omega0, points, centre, None)
-            omega = r1.omega
-            with torch.no_grad():
-                trans, rot, q = state.pose(omega)
-                ps = self.hand(trans, rot, q)
-            delta = self.player2.solve(self.hand, ps, points, centre).delta
+            omega = self.player1.solve(state, omega0, points, centre, None).omega
+            delta = torch.full((B, 6), float("nan"), dtype=omega.dtype, device=omega.device)  # not played
             status = ["player1"] * B
             rounds = torch.ones(B, dtype=torch.long)
             log = []
@@ -217,7 +213,7 @@ class GraspSolver:
             violation={"nominal": cpu(groups["nominal"].max(dim=1).values),
                        "self": cpu(groups["self"].max(dim=1).values) if groups["self"].shape[1]
                        else torch.zeros(B)},
-            seconds=seconds, seed=int(seed), points_seed=int(seed), object_points=cpu(points), log=log)
+            seconds=seconds, points_seed=int(seed), object_points=cpu(points), log=log)
 
 
 def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, settings: Optional[ALSettings] = None,

@@ -10,7 +10,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.skipif(shutil.which("git") is None and not (REPO / "setup.cfg").exists(), reason="no source tree")
+@pytest.mark.skipif(not (REPO / "setup.cfg").exists(), reason="needs the source tree")
 def test_plain_install_finds_robots(tmp_path):
     target = tmp_path / "site"
     src = tmp_path / "src"

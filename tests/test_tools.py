@@ -29,3 +29,10 @@ def test_p2_starts_experiment_quick(tmp_path):
     assert {int(x["starts"]) for x in rows} == {1, 2, 4}
     assert all(float(x["escape"]) >= 0 for x in rows)
     assert (tmp_path / "p2_starts.png").stat().st_size > 1000
+
+
+def test_profile_game_tool():
+    r = subprocess.run([sys.executable, str(REPO / "tools" / "profile_game.py"), "--num", "1", "--rounds", "1",
+                        "--top", "3"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "Player 1" in r.stdout and "autograd backward" in r.stdout

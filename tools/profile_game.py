@@ -1,0 +1,64 @@
+#!/usr/bin/env python
+"""Where does a game's time go? Times Player 1 and Player 2 and prints the top functions.
+
+    python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float32]
+"""
+import argparse
+import cProfile
+import io
+import pstats
+import sys
+import time
+
+
+def main(argv=None) -> int:
+    from g4g_torch import players
+    from g4g_torch.objects import load_object
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--robot", default="barrett")
+    ap.add_argument("--object", default="cube_small")
+    ap.add_argument("--num", type=int, default=8)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--method", choices=["game", "player1"], default="game")
+    ap.add_argument("--dtype", choices=["float64", "float32"], default="float64")
+    ap.add_argument("--top", type=int, default=12)
+    args = ap.parse_args(argv)
+    solver = GraspSolver(args.robot, GraspSolverCfg(method=args.method, T=args.rounds, dtype=args.dtype))
+    obj = load_object(args.object)
+    solver.solve(obj, num_grasps=1, seed=999)  # warm-up: one-off import and allocation costs
+    spent = {"Player1": 0.0, "Player2": 0.0}
+
+    def timed(cls, name):
+        orig = cls.solve
+
+        def wrapper(self, *a, **k):
+            t0 = time.perf_counter()
+            try:
+                return orig(self, *a, **k)
+            finally:
+                spent[name] += time.perf_counter() - t0
+        cls.solve = wrapper
+
+    timed(players.Player1, "Player1")
+    timed(players.Player2, "Player2")
+    prof = cProfile.Profile()
+    prof.enable()
+    res = solver.solve(obj, num_grasps=args.num, seed=0)
+    prof.disable()
+    total = res.seconds
+    stats = pstats.Stats(prof)
+    backward = sum(v[2] for k, v in stats.stats.items() if "run_backward" in k[2])
+    print(f"{args.robot} / {args.object} / {args.method}, {args.num} grasps, {args.rounds} rounds, {args.dtype}: "
+          f"{total:.2f} s ({total / args.num:.3f} s per grasp); Player 1 {spent['Player1'] / total:.0%}, "
+          f"Player 2 {spent['Player2'] / total:.0%}, autograd backward {backward / total:.0%}; "
+          f"status {res.status_counts()}")
+    out = io.StringIO()
+    pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(args.top)
+    print(out.getvalue().split("\n", 4)[-1], file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
