@@ -239,6 +239,10 @@ def _add_solver_args(p):
     p.add_argument("--json", action="store_true")
 
 
+#: modules that each add one subcommand through ``register(subparsers)``
+_SUBCOMMAND_MODULES: List[str] = []
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="g4g", description="Dexterous grasp synthesis as a two-player game.")
     p.add_argument("-v", "--verbose", action="store_true", help="log more to stderr")
@@ -289,6 +293,10 @@ def build_parser() -> argparse.ArgumentParser:
     o = sub.add_parser("objects", help="list the built-in objects")
     o.add_argument("--json", action="store_true")
     o.set_defaults(func=cmd_objects)
+    for mod in _SUBCOMMAND_MODULES:
+        import importlib
+
+        importlib.import_module(f"{__package__}.{mod}").register(sub)
     return p
 
 
