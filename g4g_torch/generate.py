@@ -47,7 +47,7 @@ violation_self (B,)
 solve_seconds              wall time of the chunk's solve (a timing)
 sim_labelled               whether the sim_* keys are present
 sim_success (B,) bool, sim_success_dro, sim_success_strict, sim_displacement_m (B,),
-sim_penetration_m (B,), sim_seconds   (only with ``label_sim``)
+sim_penetration_m (B,), sim_rotation_deg (B,), sim_seconds   (only with ``label_sim``)
 object_points (B, N, 3)    the clouds, only with ``store_points`` (else rebuilt from points_seed)
 =========================  =====================================================================
 """
@@ -462,6 +462,17 @@ def _sim_config(sim, overrides: Dict[str, object]):
         raise ValueError(f"sim options {sorted(overrides)}: {exc}") from None
 
 
+def _controls(sim, sim_cfg, hand_cfg, obj, qpos):
+    """Pre-grasp and squeeze qpos as the simulation drives them (centre: the bounds' midpoint)."""
+    qpos = np.asarray(qpos, dtype=np.float64)
+    centre = 0.5 * (np.asarray(obj.bounds[0], dtype=np.float64) + np.asarray(obj.bounds[1], dtype=np.float64))
+    fr = {k: getattr(sim_cfg, k) for k in ("pregrasp_frac", "squeeze_frac") if hasattr(sim_cfg, k)}
+    try:
+        return sim.grasp_controls(hand_cfg, qpos, centre, **fr)
+    except TypeError:
+        return sim.grasp_controls(hand_cfg, qpos, centre)
+
+
 def _asdict(x):
     try:
         return asdict(x)
@@ -482,6 +493,8 @@ def _file_sha(p) -> str:
 def run_config(cfg: GenerateConfig, objects: Sequence[ObjectSpec], hand_config) -> Dict[str, object]:
     """The dict the config hash is made from (JSON-able)."""
     sim = _sim_module(cfg.label_sim)
+    if cfg.sim and sim is None:
+        raise ValueError(f"sim options {sorted(cfg.sim)}: simulation settings need g4g_torch.sim")
     solver = _asdict(cfg.solver_cfg())
     solver.pop("threads", None)  # speed only
     d = {
@@ -496,7 +509,7 @@ def run_config(cfg: GenerateConfig, objects: Sequence[ObjectSpec], hand_config) 
         "seed": int(cfg.seed),
         "solver": solver,
         "label_sim": bool(cfg.label_sim),
-        "sim": _asdict(_sim_config(sim, cfg.sim)) if (cfg.label_sim and sim is not None) else None,
+        "sim": _asdict(_sim_config(sim, cfg.sim)) if sim is not None else None,
         "controls": sim is not None,
         "store_points": bool(cfg.store_points),
         "file_format": cfg.format,
@@ -568,8 +581,9 @@ def _chunk_arrays(job: _Job, hand, spec: ObjectSpec, obj, unit: WorkUnit, res, c
     if sim_res is not None:
         for k in ("success", "success_dro", "success_strict"):
             a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=bool).reshape(B)
-        for k in ("displacement_m", "penetration_m"):
-            a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=np.float64).reshape(B)
+        for k in ("displacement_m", "penetration_m", "rotation_deg"):
+            if hasattr(sim_res, k):
+                a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=np.float64).reshape(B)
         a["sim_seconds"] = np.array(float(sim_seconds))
     if job.cfg.store_points:
         a["object_points"] = res.object_points.numpy().astype(np.float32)
@@ -632,12 +646,23 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
                 continue
             controls, sim_res, sim_s = None, None, 0.0
             if sim is not None:
-                centre = obj.pca_frame()[0].detach().cpu().numpy().astype(np.float64)
-                controls = sim.grasp_controls(solver.hand.config, res.qpos.numpy().astype(np.float64), centre)
-                if cfg.label_sim:
-                    t0 = time.perf_counter()
-                    sim_res = sim.evaluate(solver.hand.config, obj, res.qpos.numpy().astype(np.float64), cfg=sim_cfg)
-                    sim_s = time.perf_counter() - t0
+                try:
+                    controls = _controls(sim, sim_cfg, solver.hand.config, obj, res.qpos.numpy())
+                    if cfg.label_sim:
+                        t0 = time.perf_counter()
+                        sim_res = sim.evaluate(solver.hand.config, obj, res.qpos.numpy().astype(np.float64),
+                                               cfg=sim_cfg)
+                        sim_s = time.perf_counter() - t0
+                except KeyboardInterrupt:
+                    raise
+                except Exception as exc:
+                    failed_ids.add(spec.id)
+                    msg = f"simulation: {exc}" if isinstance(exc, ValueError) else \
+                        f"simulation: {type(exc).__name__}: {exc}"
+                    stats["failed"].append({"id": spec.id, "source": spec.source, "chunk": unit.chunk, "error": msg})
+                    if progress:
+                        progress(unit.size, spec.id)
+                    continue
             arrays = _chunk_arrays(job, solver.hand, spec, obj, unit, res, controls, sim_res, sim_s)
             write_chunk(path, arrays, cfg.format)
             stats["units_written"] += 1
