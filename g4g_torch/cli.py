@@ -240,7 +240,7 @@ def _add_solver_args(p):
 
 
 #: modules that each add one subcommand through ``register(subparsers)``
-_SUBCOMMAND_MODULES: List[str] = ["cli_generate"]
+_SUBCOMMAND_MODULES: List[str] = ["cli_generate", "cli_eval"]
 
 
 def build_parser() -> argparse.ArgumentParser:
