@@ -232,15 +232,23 @@ def _entry_spec(entry: str, base: Optional[Path]) -> ObjectSpec:
     cands = [Path(entry)]
     if base is not None:
         cands += [base / entry, base / entry.replace("+", "/")]
+    def rel(m: Path) -> str:
+        if base is None:
+            return ""
+        try:
+            return m.resolve().relative_to(base.resolve()).as_posix()
+        except ValueError:
+            return ""
+
     for p in cands:
         if p.is_dir():
             meshes = _meshes_in(p)
             if len(meshes) == 1:
-                return ObjectSpec(_safe_id(entry if "+" in entry else p.name), str(meshes[0]), "")
+                return ObjectSpec(_safe_id(entry if "+" in entry else p.name), str(meshes[0]), rel(meshes[0]))
             # several or none: left to the loader, which records a clear error
             return ObjectSpec(_safe_id(p.name), str(p), "")
         if p.is_file():
-            return ObjectSpec(_safe_id(p.stem), str(p), "")
+            return ObjectSpec(_safe_id(p.stem), str(p), rel(p))
     # unknown: kept, so that its load error is recorded in the manifest and the run goes on
     return ObjectSpec(_safe_id(Path(entry).stem or entry), entry, "")
 
@@ -269,7 +277,7 @@ def resolve_objects(objects) -> Tuple[List[ObjectSpec], str]:
                     entries.append(line)
             if not entries:
                 raise ValueError(f"{p}: the objects list file holds no entries")
-            specs = [_entry_spec(e, p.parent) for e in entries]
+            specs, root = [_entry_spec(e, p.parent) for e in entries], str(p.parent)
         else:
             entries = [e.strip() for e in s.split(",") if e.strip()]
             if not entries:

@@ -258,3 +258,21 @@ def test_ray_local_instance_gives_the_same_data(base_run, tmp_path):
     r = run(tmp_path / "ray", ray_address="local", ray_tasks=2)
     assert r.status == "complete" and r.units_written == 4 and r.grasps_written == 6
     assert_same_run(out, tmp_path / "ray")
+
+
+def test_cmap_folder_and_list(reference_dir, tmp_path):
+    cmap = reference_dir / "objects" / "cmap"
+    if not (cmap / "manifest.json").is_file():
+        pytest.skip(f"CMapDataset objects absent ({cmap})")
+    names = [o["name"] for o in json.loads((cmap / "manifest.json").read_text())["objects"]]
+    specs, root = resolve_objects(str(cmap))
+    assert sorted(s.id for s in specs) == sorted(names) and root == str(cmap)  # contactdb+apple, ycb+hammer, ...
+    assert all(s.source.endswith(".stl") and not s.source.endswith("coacd_allinone.obj") for s in specs)
+    train, _ = resolve_objects(str(cmap / "train.txt"))  # CMapDataset names: dataset+object
+    listed = [ln.strip() for ln in (cmap / "train.txt").read_text().splitlines() if ln.strip()]
+    assert [s.id for s in train] == listed and all(Path(s.source).is_file() for s in train)
+    assert train[0].relpath == next(s.relpath for s in specs if s.id == listed[0])
+    r = run(tmp_path / "o", cfg(objects=str(cmap / "train.txt"), grasps_per_object=1), shard=(0, len(listed)))
+    assert r.units_done == 1 and r.objects_failed == 0
+    d = read_chunk(chunk_files(tmp_path / "o")[0])
+    assert str(d["object_id"]) == listed[0] and str(d["object_relpath"]).startswith(listed[0].split("+")[0] + "/")
