@@ -1,0 +1,292 @@
+"""The MuJoCo disturbance test (g4g_torch.sim): physics with known answers, the controller, the CLI."""
+import json
+import subprocess
+import sys
+import textwrap
+
+import mujoco
+import numpy as np
+import pytest
+
+from g4g_torch.config import load_hand_config
+from g4g_torch.objects import ObjectModel
+from g4g_torch.robots_registry import resolve_robot_config
+from g4g_torch.sim import DIRECTIONS, PROTOCOLS, SimConfig, evaluate, get_scene, grasp_controls, simulate
+from g4g_torch.sim_scene import build_scene, mass_properties
+
+#: the protocol's push order, written out independently of the module
+PUSHES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)]
+
+HALF = 0.02  # cube_small is 4 cm
+
+
+def _cage_hand(tmp_path, walls=("px", "nx", "py", "ny", "pz", "nz"), gap=0.0005):
+    """A user hand whose base is a box cage around cube_small (walls ``gap`` from its faces) and
+    one hinge finger far from the object; the MJCF has no actuator (the simulator adds one)."""
+    t = 0.002
+    c = HALF + gap + t / 2
+    pos = {"px": (c, 0, 0), "nx": (-c, 0, 0), "py": (0, c, 0), "ny": (0, -c, 0), "pz": (0, 0, c), "nz": (0, 0, -c)}
+    size = {"x": (t / 2, 0.03, 0.03), "y": (0.03, t / 2, 0.03), "z": (0.03, 0.03, t / 2)}
+    geoms = "\n".join(
+        f'<geom name="wall_{w}" type="box" pos="{" ".join(map(str, pos[w]))}" size="{" ".join(map(str, size[w[1]]))}"/>'
+        for w in walls)
+    (tmp_path / "cage.xml").write_text(textwrap.dedent(f"""\
+        <mujoco model="cage">
+          <worldbody>
+            <body name="cage">
+              {geoms}
+              <body name="finger" pos="0 0 0.2">
+                <joint name="f1" type="hinge" axis="0 1 0" range="-1 1" damping="0.1"/>
+                <geom name="finger_c" type="capsule" fromto="0 0 0 0.03 0 0" size="0.005"/>
+              </body>
+            </body>
+          </worldbody>
+        </mujoco>
+        """))
+    (tmp_path / "config.yaml").write_text(textwrap.dedent("""\
+        name: cage
+        model: cage.xml
+        spheres: [{frame: finger, radius: 0.01}]
+        contacts: [{frame: finger, radius: 0.01}]
+        """))
+    return load_hand_config(tmp_path / "config.yaml")
+
+
+def _identity_grasp(n=1, root=(0.0, 0.0, 0.0)):
+    q = np.zeros((n, 8))
+    q[:, :3] = root
+    q[:, 3] = 1.0
+    return q
+
+
+@pytest.fixture(scope="module")
+def barrett():
+    return load_hand_config(resolve_robot_config("barrett"))
+
+
+def test_defaults_are_the_protocols():
+    c = SimConfig()
+    assert c.protocol == "dro" and c.grasp_s == 1.0 and c.push_s == 1.0
+    assert [tuple(d) for d in c.directions] == PUSHES
+    assert c.for_protocol("dro") == (3.0, 0.5) and c.for_protocol("strict") == (0.3, 2.0)
+    assert c.density == 500.0 and c.max_displacement_m == 0.02
+    assert c.max_rotation_deg == 15.0 and c.max_penetration_m == 0.005
+    assert SimConfig(protocol="strict", force_scale=5.0).for_protocol("strict") == (0.3, 5.0)
+    with pytest.raises(ValueError, match="'bogus'"):
+        SimConfig(protocol="bogus")
+
+
+@pytest.mark.parametrize("name", ["cube_small", "cylinder_can", "mug", "cone"])
+def test_mass_is_density_times_volume(tmp_path, name):
+    obj = ObjectModel.builtin(name)
+    hand = _cage_hand(tmp_path, walls=())
+    scene = build_scene(hand, obj, density=500.0)
+    assert scene.mass == pytest.approx(500.0 * obj.volume, rel=1e-12)
+    assert scene.model.body_mass[scene.obj_body] == pytest.approx(500.0 * obj.volume, rel=1e-9)
+    if name == "cube_small":
+        assert scene.mass == pytest.approx(500.0 * 0.04 ** 3, rel=1e-9)
+    # the same solid's centre of mass and inertia (a cube's: m a^2 / 6 about every axis)
+    m, v, com, inertia = mass_properties(obj, 500.0)
+    assert np.all(np.linalg.eigvalsh(inertia) > 0)
+    if name == "cube_small":
+        assert np.allclose(com, 0.0, atol=1e-12)
+        assert np.allclose(np.diag(inertia), m * 0.04 ** 2 / 6, rtol=1e-6)
+    if name == "cone":  # the centre of mass lies a quarter of the height above the base
+        lo, hi = obj.bounds[0][2], obj.bounds[1][2]
+        assert com[2] == pytest.approx(lo + (hi - lo) / 4, abs=2e-4)
+
+
+def test_free_object_follows_f_equals_m_a(tmp_path):
+    """Nobody holds the object: it moves as F = m a predicts, in the protocol's order, without turning
+    (the force acts at the centre of mass; the cone's is off its bounding-box centre)."""
+    obj = ObjectModel.builtin("cone")
+    hand = _cage_hand(tmp_path, walls=())
+    cfg = SimConfig(grasp_s=0.05, push_s=0.1)
+    scene = get_scene(hand, obj, cfg)
+    q = _identity_grasp(root=(0.0, 0.0, 0.5))  # the finger is far away
+    for proto in ("dro", "strict"):
+        fric, scale = cfg.for_protocol(proto)
+        r = simulate(scene, q, q, q, fric, scale * scene.mass, cfg, record=True)
+        h = cfg.timestep
+        n0, n1 = int(round(cfg.grasp_s / h)), int(round(cfg.push_s / h))
+        acc = np.concatenate([np.zeros((n0, 3))] + [np.tile(np.array(d, float) * scale, (n1, 1)) for d in PUSHES])
+        # continuous-time prediction at the end of every step (semi-implicit Euler converges at O(h))
+        t = h * np.arange(1, len(acc) + 1)
+        v = np.cumsum(acc * h, axis=0)
+        p_cont = np.zeros_like(v)
+        for k in range(len(PUSHES)):  # piecewise-constant acceleration: exact double integral
+            s = n0 + k * n1
+            tau = np.clip(t - s * h, 0, n1 * h)
+            p_cont += 0.5 * np.outer(tau ** 2, acc[s]) + np.outer(np.clip(t - (s + n1) * h, 0, None), acc[s] * n1 * h)
+        pos = r["pos"][0, 1:] - r["pos"][0, 0]
+        assert np.abs(pos - p_cont).max() < 0.02 * np.abs(p_cont).max() + 1e-6
+        # velocity gained in each push: along the stated direction, magnitude scale * push_s
+        ends = [n0 + k * n1 for k in range(len(PUSHES) + 1)]
+        vel = np.diff(r["pos"][0], axis=0) / h
+        for k, d in enumerate(PUSHES):
+            dv = vel[ends[k + 1] - 1] - vel[ends[k] - 1]
+            assert np.allclose(dv, np.array(d) * scale * cfg.push_s, atol=1e-6), (proto, k, dv)
+        assert np.abs(pos[:n0]).max() < 1e-12  # nothing moves it before the pushes
+        assert r["rot_max"][0] < 1e-6
+        assert r["finite"][0]
+
+
+def test_closed_cage_holds_open_cage_fails(tmp_path):
+    obj = ObjectModel.builtin("cube_small")
+    q = _identity_grasp()
+    (tmp_path / "closed").mkdir()
+    closed = evaluate(_cage_hand(tmp_path / "closed"), obj, q)
+    assert closed.success_dro[0] and closed.success_strict[0] and closed.success[0]
+    assert closed.displacement_m[0] < 0.002
+    assert closed.penetration_m[0] == 0.0
+    (tmp_path / "open").mkdir()
+    opened = evaluate(_cage_hand(tmp_path / "open", walls=("nx", "py", "ny", "pz", "nz")), obj, q,
+                      SimConfig(protocol="strict"))
+    assert not opened.success_dro[0] and not opened.success_strict[0] and not opened.success[0]
+    assert opened.displacement_m[0] > 0.1  # out of the cage through its open side
+
+
+def test_penetration_at_the_grasp_pose(tmp_path):
+    obj = ObjectModel.builtin("cube_small")
+    hand = _cage_hand(tmp_path, walls=("px",), gap=0.0)
+    scene = get_scene(hand, obj, SimConfig())
+    from g4g_torch.sim import penetration_depth
+
+    q = _identity_grasp(3)
+    q[1, 0] = 0.003  # the +x wall, touching the cube at 0, moves 3 mm away from it
+    q[2, 0] = -0.004  # ... and 4 mm into it
+    pen = penetration_depth(scene, q)
+    assert pen[0] == pytest.approx(0.0, abs=1e-6)
+    assert pen[1] == pytest.approx(0.0, abs=1e-6)
+    assert pen[2] == pytest.approx(0.004, abs=2e-4)
+
+
+def test_pd_tracks_the_ideal_response(barrett):
+    """A free finger closes like the first-order response of the PD (time constant kv / kp)."""
+    cfg = SimConfig()
+    scene = build_scene(barrett, ObjectModel.builtin("cube_small"))
+    m = scene.model
+    d = mujoco.MjData(m)
+    d.mocap_pos[scene.mocap_id] = (0.0, 0.0, 1.0)  # far from the object
+    j = scene.joint_names.index("finger_1_med_joint")
+    q0 = np.array([-0.4, -1.0, -0.4, 0.4, -1.0, -0.4, -1.0, -0.4])
+    d.qpos[scene.hand_qposadr] = q0
+    target = q0.copy()
+    target[j] -= 0.5
+    d.ctrl[:] = target[scene.act_joint]
+    tau = cfg.kv / cfg.kp
+    for step in range(1, 201):
+        mujoco.mj_step(m, d)
+        if step in (50, 100, 200):
+            ideal = target[j] + 0.5 * np.exp(-step * m.opt.timestep / tau)
+            assert d.qpos[scene.hand_qposadr[j]] == pytest.approx(ideal, abs=0.01), step
+    assert np.isfinite(d.qpos).all()
+
+
+def test_controller_closes_towards_the_object(barrett):
+    lo, hi = barrett.tree.lower, barrett.tree.upper
+    q = np.zeros((2, 7 + barrett.dof))
+    q[:, 3] = 1.0
+    q[:, 7:] = [barrett.init.joints.get(n, 0.0) for n in barrett.joint_names]
+    q[:, 2] = -0.109  # the palm (z = 0.079 in the base) 3 cm below the object's centre
+    pre, sq = grasp_controls(barrett, q[:1], np.zeros(3))
+    joints = barrett.joint_names
+    for k, n in enumerate(joints):
+        qk = q[0, 7 + k]
+        if n in barrett.spread_joints:
+            assert pre[0, 7 + k] == qk and sq[0, 7 + k] == qk
+        elif "med" in n or "dist" in n:  # flexion is negative: these close towards the lower limit
+            assert sq[0, 7 + k] == pytest.approx(qk + 0.15 * (lo[k] - qk))
+            assert pre[0, 7 + k] == pytest.approx(qk + 0.25 * (hi[k] - qk))
+    assert np.array_equal(pre[:, :7], q[:1, :7]) and np.array_equal(sq[:, :7], q[:1, :7])
+    # an object behind the hand reverses the proximal flexion joints
+    _, sq_behind = grasp_controls(barrett, q[:1], np.array([0.0, 0.0, -0.5]))
+    med = [k for k, n in enumerate(joints) if "med" in n]
+    assert all(sq_behind[0, 7 + k] > q[0, 7 + k] for k in med)
+
+
+# ----------------------------------------------------------------------------- the command line
+
+
+def _main(argv, capsys):
+    from g4g_torch.cli import main
+
+    rc = main(argv)
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+@pytest.fixture(scope="module")
+def grasp_file(tmp_path_factory):
+    from g4g_torch.cli import main
+
+    path = tmp_path_factory.mktemp("eval") / "F.npz"
+    rc = main(["grasp", "--robot", "barrett", "--object", "cube_small", "--num", "2", "--method", "player1",
+               "--certify-starts", "0", "--out", str(path)])
+    assert rc == 0 and path.is_file()
+    return path
+
+
+def test_cli_eval_json(grasp_file):
+    r = subprocess.run([sys.executable, "-m", "g4g_torch.cli", "eval", str(grasp_file), "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)  # exactly one JSON document
+    assert doc["n"] == 2 and doc["protocol"] == "dro"
+    assert 0.0 <= doc["success_rate"] <= 1.0 and 0.0 <= doc["success_rate_strict"] <= 1.0
+    assert len(doc["samples"]) == 2
+    for s in doc["samples"]:
+        assert isinstance(s["success"], bool)
+        assert s["displacement_m"] is None or s["displacement_m"] >= 0
+        assert s["penetration_m"] >= 0
+    assert doc["success_rate"] == np.mean([s["success"] for s in doc["samples"]])
+    assert doc["success_rate_strict"] == np.mean([s["success_strict"] for s in doc["samples"]])
+
+
+def test_cli_eval_strict_text(grasp_file, capsys):
+    rc, out, err = _main(["eval", str(grasp_file), "--protocol", "strict", "--force-scale", "1.0"], capsys)
+    assert rc == 0, err
+    assert "protocol strict (friction 0.3, 1 x mass" in out and "success_rate_strict" in out
+
+
+def _one_line_error(rc, err, *needles):
+    assert rc == 2
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for n in needles:
+        assert n in lines[0], lines[0]
+
+
+def test_cli_eval_errors(grasp_file, tmp_path, capsys):
+    rc, _, err = _main(["eval", str(tmp_path / "missing.npz")], capsys)
+    _one_line_error(rc, err, "missing.npz")
+    np.savez(tmp_path / "other.npz", x=np.arange(3))
+    rc, _, err = _main(["eval", str(tmp_path / "other.npz")], capsys)
+    _one_line_error(rc, err, "other.npz", "format")
+    rc, _, err = _main(["eval", str(grasp_file), "--protocol", "gentle"], capsys)
+    _one_line_error(rc, err, "'gentle'")
+    rc, _, err = _main(["eval", str(grasp_file), "--workers", "0"], capsys)
+    _one_line_error(rc, err, "--workers")
+    with np.load(grasp_file, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files}
+    bad = dict(data, robot=np.array("no_such_robot"), robot_config=np.array("nowhere/config.yaml"))
+    np.savez(tmp_path / "norobot.npz", **bad)
+    rc, _, err = _main(["eval", str(tmp_path / "norobot.npz")], capsys)
+    _one_line_error(rc, err, "no_such_robot", "robot_config")
+    noq = {k: v for k, v in data.items() if k != "qpos"}
+    np.savez(tmp_path / "noq.npz", **noq)
+    rc, _, err = _main(["eval", str(tmp_path / "noq.npz")], capsys)
+    _one_line_error(rc, err, "noq.npz", "'qpos'")
+
+
+def test_workers_give_the_same_result(tmp_path):
+    obj = ObjectModel.builtin("cube_small")
+    hand = _cage_hand(tmp_path, walls=("nx", "ny", "nz"))
+    q = _identity_grasp(4)
+    q[:, 0] = [0.0, 0.01, -0.002, 0.3]
+    cfg = SimConfig(grasp_s=0.1, push_s=0.1)
+    a = evaluate(hand, obj, q, cfg, workers=1)
+    b = evaluate(hand, obj, q, cfg, workers=2)
+    assert np.array_equal(a.success_dro, b.success_dro) and np.array_equal(a.success_strict, b.success_strict)
+    assert np.allclose(a.displacement_m, b.displacement_m, atol=1e-9)
+    assert set(PROTOCOLS) == {"dro", "strict"} and len(DIRECTIONS) == 6
