@@ -41,6 +41,7 @@ def cmd_eval(args) -> int:
         "samples": [{"index": i, "success": bool(res.success[i]), "success_dro": bool(res.success_dro[i]),
                      "success_strict": bool(res.success_strict[i]),
                      "displacement_m": _finite(res.displacement_m[i]), "rotation_deg": _finite(res.rotation_deg[i]),
+                     "grasp_displacement_m": _finite(res.grasp_displacement_m[i]),
                      "penetration_m": float(res.penetration_m[i])} for i in range(n)],
     }
     lines = [f"{doc['robot']} / {doc['object']}: {n} grasps, protocol {cfg.protocol} (friction {friction:g}, "

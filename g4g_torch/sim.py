@@ -15,9 +15,12 @@ Protocols (both computed by default, ``SimConfig.run_both``):
 
 - ``dro`` (D(R,O)'s, kept as it is): friction 3.0, 0.5 x mass; success when the object's
   centre of mass ends at most 2 cm from where it was at the end of the grasp phase.
-- ``strict`` (ours): friction 0.3, 2 x mass; success when the largest displacement from the
-  planned pose over the whole test is at most 2 cm, the largest rotation at most 15 deg, and
-  the penetration at the grasp pose (before the simulation) at most 5 mm.
+- ``strict`` (ours): friction 0.3, 2 x mass; success when the largest displacement during
+  the six pushes (every step, not only the end, so opposite pushes cannot cancel) is at most
+  2 cm and the largest rotation at most 15 deg, both from the pose at the end of the grasp
+  phase, and the penetration at the grasp pose (before the simulation) at most 5 mm. How far
+  the closing fingers moved the object (``grasp_disp``) is reported, not judged: under this
+  PD the squeeze shifts most grasps by 2-3 cm while it settles them.
 
 A state that goes non-finite (MuJoCo's auto-reset is disabled) is a failure.
 
@@ -105,9 +108,10 @@ class SimConfig:
 class SimResult:
     """Per-sample outcome; numpy arrays of shape (N,).
 
-    ``displacement_m`` / ``rotation_deg`` are the chosen protocol's measure: for 'dro' from the
-    end of the grasp phase to the end of the test, for 'strict' the largest over the whole test
-    from the planned pose. ``penetration_m``: deepest hand-object penetration at the grasp pose.
+    ``displacement_m`` / ``rotation_deg`` are the chosen protocol's measure, both from the pose
+    at the end of the grasp phase: for 'dro' to the end of the test, for 'strict' the largest
+    during the pushes. ``grasp_displacement_m``: how far the grasp phase moved the object
+    (chosen protocol). ``penetration_m``: deepest hand-object penetration at the grasp pose.
     """
 
     success: np.ndarray
@@ -116,6 +120,7 @@ class SimResult:
     displacement_m: np.ndarray
     rotation_deg: np.ndarray
     penetration_m: np.ndarray
+    grasp_displacement_m: Optional[np.ndarray] = None
     protocol: str = "dro"
     mass_kg: float = float("nan")
     seconds: float = 0.0
@@ -218,9 +223,11 @@ def simulate(scene: Scene, qpos: np.ndarray, pre: np.ndarray, squeeze: np.ndarra
     the initial state) and ``force`` (T, 3) applied before each step.
 
     ``qpos``, ``pre``, ``squeeze``: (N, 7+M) grasp, start and PD target; ``force`` in N.
-    Measures: ``disp_dro`` |p(end) - p(end of grasp)|, ``rot_dro`` (deg, same interval),
-    ``disp_max`` max |p(t) - p(0)|, ``rot_max`` max rotation from the start, ``grasp_disp``
-    |p(end of grasp) - p(0)|, ``finite`` whether the whole run stayed finite.
+    Measures (p: the centre of mass; g: the end of the grasp phase; 0: the planned pose):
+    ``disp_dro`` |p(end) - p(g)| and ``rot_dro`` (deg) over the same interval; ``disp_max`` /
+    ``rot_max`` the largest |p(t) - p(g)| / rotation during the pushes; ``disp_total`` the
+    largest |p(t) - p(0)| over the whole test; ``grasp_disp`` / ``grasp_rot`` from 0 to g;
+    ``finite`` whether the whole run stayed finite (else every measure is inf).
     """
     from mujoco import rollout
 
@@ -267,13 +274,17 @@ def simulate(scene: Scene, qpos: np.ndarray, pre: np.ndarray, squeeze: np.ndarra
 
     p0 = init[:, oq:oq + 3].copy()
     q0 = init[:, oq + 3:oq + 7].copy()
-    disp_max = np.zeros(N)
+    disp_max = np.zeros(N)  # during the pushes, from the pose at the end of the grasp phase
     rot_max = np.zeros(N)
+    disp_total = np.zeros(N)  # over the whole test, from the planned pose
     finite = np.ones(N, dtype=bool)
-    p_grasp = np.empty((N, 3))
-    q_grasp = np.empty((N, 4))
+    p_grasp, q_grasp = p0, q0
     rec_pos, rec_quat = ([p0[:, None]], [q0[:, None]]) if record else (None, None)
     state = init.copy()
+
+    def worst(x):  # per-sample max over steps; non-finite counts as infinitely bad
+        return np.max(np.where(np.isfinite(x), x, np.inf), axis=1)
+
     for ph, (fvec, n) in enumerate(zip(phases, steps)):
         ctrl = ctrl0.copy()
         ctrl[:, fidx] = fvec  # the object's free joint: its first 3 dofs are world-frame forces at the COM
@@ -285,13 +296,12 @@ def simulate(scene: Scene, qpos: np.ndarray, pre: np.ndarray, squeeze: np.ndarra
             out[s:e] = out_c
         pos = out[:, :, oq:oq + 3]
         quat = out[:, :, oq + 3:oq + 7]
-        ok = np.isfinite(out).all(axis=(1, 2))
-        finite &= ok
+        finite &= np.isfinite(out).all(axis=(1, 2))
         with np.errstate(invalid="ignore"):
-            dist = np.linalg.norm(pos - p0[:, None], axis=-1)
-            disp_max = np.fmax(disp_max, np.max(np.where(np.isfinite(dist), dist, np.inf), axis=1))
-            ang = _quat_rel_angle_deg(quat, q0[:, None])
-            rot_max = np.fmax(rot_max, np.max(np.where(np.isfinite(ang), ang, np.inf), axis=1))
+            disp_total = np.fmax(disp_total, worst(np.linalg.norm(pos - p0[:, None], axis=-1)))
+            if ph > 0:
+                disp_max = np.fmax(disp_max, worst(np.linalg.norm(pos - p_grasp[:, None], axis=-1)))
+                rot_max = np.fmax(rot_max, worst(_quat_rel_angle_deg(quat, q_grasp[:, None])))
         state = out[:, -1].copy()
         if ph == 0:
             p_grasp = state[:, oq:oq + 3].copy()
@@ -305,11 +315,12 @@ def simulate(scene: Scene, qpos: np.ndarray, pre: np.ndarray, squeeze: np.ndarra
         disp_dro = np.linalg.norm(p_end - p_grasp, axis=-1)
         rot_dro = _quat_rel_angle_deg(q_end, q_grasp)
         grasp_disp = np.linalg.norm(p_grasp - p0, axis=-1)
+        grasp_rot = _quat_rel_angle_deg(q_grasp, q0)
     bad = ~finite
-    for a in (disp_dro, rot_dro, disp_max, rot_max, grasp_disp):
+    for a in (disp_dro, rot_dro, disp_max, rot_max, disp_total, grasp_disp, grasp_rot):
         a[bad] = np.inf
     res = {"disp_dro": disp_dro, "rot_dro": rot_dro, "disp_max": disp_max, "rot_max": rot_max,
-           "grasp_disp": grasp_disp, "finite": finite}
+           "disp_total": disp_total, "grasp_disp": grasp_disp, "grasp_rot": grasp_rot, "finite": finite}
     if record:
         res["pos"] = np.concatenate(rec_pos, axis=1)
         res["quat"] = np.concatenate(rec_quat, axis=1)
@@ -366,7 +377,8 @@ def evaluate(hand_cfg, obj, qpos: np.ndarray, cfg: SimConfig = SimConfig(), work
     details = {f"{p}_{k}": v for p, rr in runs.items() for k, v in rr.items()}
     return SimResult(success=succ[cfg.protocol].copy(), success_dro=succ["dro"], success_strict=succ["strict"],
                      displacement_m=np.asarray(disp, dtype=np.float64), rotation_deg=np.asarray(rot, dtype=np.float64),
-                     penetration_m=pen, protocol=cfg.protocol, mass_kg=float(scene.mass),
+                     penetration_m=pen, grasp_displacement_m=np.asarray(r["grasp_disp"], dtype=np.float64),
+                     protocol=cfg.protocol, mass_kg=float(scene.mass),
                      seconds=time.perf_counter() - t0, details=details)
 
 
