@@ -70,7 +70,7 @@ class GraspDataset(Dataset):
         self.object_ids: List[str] = []
         self.joint_names = self.qpos_layout = self.robot = None
         for fi, f in enumerate(files):
-            d = read_chunk(f)
+            d = read_chunk(f, skip=("object_points",))
             jn = [str(x) for x in d["joint_names"]]
             if self.joint_names is None:
                 self.joint_names, self.robot = jn, str(d["robot"])
@@ -97,7 +97,7 @@ class GraspDataset(Dataset):
                                                  "object_surface_samples", "object_surface_seed", "points_seed",
                                                  "num_points") if k in d})
             self._meta[-1]["B"] = B
-            self._meta[-1]["has_points"] = "object_points" in d
+            self._meta[-1]["has_points"] = bool(d["store_points"]) if "store_points" in d else False
         data = {k: np.concatenate(v) for k, v in cols.items()}
         keep = np.ones(len(data["file"]), dtype=bool)
         if status is not None:

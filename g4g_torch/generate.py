@@ -48,6 +48,7 @@ solve_seconds              wall time of the chunk's solve (a timing)
 sim_labelled               whether the sim_* keys are present
 sim_success (B,) bool, sim_success_dro, sim_success_strict, sim_displacement_m (B,),
 sim_penetration_m (B,), sim_rotation_deg (B,), sim_seconds   (only with ``label_sim``)
+store_points               whether the next key is present
 object_points (B, N, 3)    the clouds, only with ``store_points`` (else rebuilt from points_seed)
 =========================  =====================================================================
 """
@@ -403,9 +404,10 @@ def _h5py():
     return h5py
 
 
-def read_chunk(path, keys: Optional[Sequence[str]] = None) -> Dict[str, np.ndarray]:
+def read_chunk(path, keys: Optional[Sequence[str]] = None, skip: Sequence[str] = ()) -> Dict[str, np.ndarray]:
     """Read a chunk file (npz pickle-free, or hdf5) as a dict of numpy arrays (strings as unicode).
 
+    ``keys``: only these (no format check); ``skip``: all but these.
     Raises ValueError naming the file when it is not a readable chunk file."""
     path = Path(path)
     if not path.is_file():
@@ -415,7 +417,7 @@ def read_chunk(path, keys: Optional[Sequence[str]] = None) -> Dict[str, np.ndarr
             h5py = _h5py()
             with h5py.File(path, "r") as f:
                 data = {}
-                for k in (keys or list(f.keys())):
+                for k in (keys or [k for k in f.keys() if k not in skip]):
                     ds = f[k]
                     if h5py.check_string_dtype(ds.dtype) is not None:
                         data[k] = np.array(ds.asstr()[()], dtype=str)
@@ -423,7 +425,7 @@ def read_chunk(path, keys: Optional[Sequence[str]] = None) -> Dict[str, np.ndarr
                         data[k] = np.asarray(ds[()])
         else:
             with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in (keys or z.files)}
+                data = {k: z[k] for k in (keys or [k for k in z.files if k not in skip])}
     except ValueError as exc:
         if "h5py" in str(exc):
             raise
@@ -593,6 +595,7 @@ def _chunk_arrays(job: _Job, hand, spec: ObjectSpec, obj, unit: WorkUnit, res, c
             if hasattr(sim_res, k):
                 a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=np.float64).reshape(B)
         a["sim_seconds"] = np.array(float(sim_seconds))
+    a["store_points"] = np.array(bool(job.cfg.store_points))
     if job.cfg.store_points:
         a["object_points"] = res.object_points.numpy().astype(np.float32)
     return a
@@ -866,9 +869,13 @@ def _run_ray(job: _Job, address: str, tasks: Optional[int], total, tick):
     try:
         n = tasks or max(1, int(ray.cluster_resources().get("CPU", 1)))
         remote = ray.remote(num_cpus=1)(_ray_job)
+        # workers need not share the driver's working directory: absolute paths (on a shared file system)
+        objects = [o if o.builtin or not Path(o.source).exists() else
+                   ObjectSpec(o.id, str(Path(o.source).resolve()), o.relpath) for o in job.objects]
+        out = str(Path(job.out).resolve())
         refs = {}
         for block in _ray_blocks(job.units, n):
-            sub = _Job(job.cfg, job.objects, block, job.out, job.config_hash, job.n_chunks, job.version)
+            sub = _Job(job.cfg, objects, block, out, job.config_hash, job.n_chunks, job.version)
             refs[remote.remote(sub)] = block
         pending = list(refs)
         try:
