@@ -45,6 +45,11 @@ __all__ = [
     "ellipsoid_semi_major",
     "psi_ellipsoid",
     "psi",
+    "psi_active",
+    "select_penetrating",
+    "select_min",
+    "select_smooth_min",
+    "J_active",
     "phi",
     "penetration",
     "penetration_depth",
@@ -175,6 +180,110 @@ def psi(
     if foci is not None:
         parts.append(psi_ellipsoid(foci, ellipsoid_radii, points).flatten(1))
     return torch.cat(parts, 1)
+
+
+def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Tensor, j: Tensor,
+            n: Tensor) -> Tensor:
+    """psi of selected pairs: sample b, primitive j (spheres first, then ellipsoids), point n.
+
+    Each pair is evaluated on its own (exact norms, no matmul form), so the autograd graph
+    holds only the selected pairs.
+
+    Returns:
+        (S,) for index tensors b, j, n of shape (S,).
+    """
+    K = 0 if centres is None else centres.shape[1]
+    out = points.new_zeros(b.shape[0])
+    p = points[b, n]  # (S, 3)
+    is_s = j < K
+    if K and bool(is_s.any()):
+        bs, ks = b[is_s], j[is_s]
+        r = _like(sphere_radii, centres)
+        r = r[bs, ks] if r.dim() == 2 else r[ks]
+        out = out.index_put((is_s.nonzero().flatten(),), safe_norm(p[is_s] - centres[bs, ks]) - r)
+    is_e = ~is_s
+    if foci is not None and bool(is_e.any()):
+        be, le = b[is_e], j[is_e] - K
+        A = ellipsoid_semi_major(foci, ellipsoid_radii)[be, le]  # (B, L) -> (S_e,)
+        f = foci[be, le]  # (S_e, 2, 3)
+        pe = p[is_e]
+        val = safe_norm(pe - f[:, 0]) + safe_norm(pe - f[:, 1]) - 2.0 * A
+        out = out.index_put((is_e.nonzero().flatten(),), val)
+    return out
+
+
+def select_penetrating(values: Tensor) -> Tensor:
+    """Selector for ``relu(-psi)``: the pairs with psi < 0 (the only ones with a gradient)."""
+    return values < 0
+
+
+def select_min(values: Tensor) -> Tensor:
+    """Selector for the hard min over pairs: the arg-min pair of each sample."""
+    mask = torch.zeros_like(values, dtype=torch.bool)
+    if values.shape[-1]:
+        mask.scatter_(-1, values.argmin(-1, keepdim=True), True)
+    return mask
+
+
+def select_smooth_min(tau: float, window: float = 40.0):
+    """Selector for the smooth min with temperature tau: the pairs within ``window * tau`` of
+    the min (the others weigh less than exp(-window) each)."""
+    def select(values: Tensor) -> Tensor:
+        if values.shape[-1] == 0:
+            return torch.zeros_like(values, dtype=torch.bool)
+        return values <= values.amin(-1, keepdim=True) + window * tau
+    return select
+
+
+def psi_active(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+    select,
+) -> Tensor:
+    """:func:`psi` with a gradient only where it can matter.
+
+    All pairs are evaluated without autograd; the pairs that ``select(values) -> (B, P) bool``
+    picks are re-evaluated exactly with autograd and put back. With a selector that picks every
+    pair whose gradient reaches the caller's loss (:func:`select_penetrating` under relu(-psi),
+    :func:`select_min` under the hard min), the loss and its gradient equal those of
+    :func:`psi`, at the cost of one evaluation without a graph.
+
+    Args: as in :func:`psi`, plus ``select``.
+
+    Returns:
+        (B, K*N + L*N), laid out as :func:`psi`.
+    """
+    B = points.shape[0] if points.dim() == 3 else (centres if centres is not None else foci).shape[0]
+    points = _batched_points(points, B)
+    N = points.shape[1]
+    with torch.no_grad():
+        dense = psi(None if centres is None else centres.detach(), sphere_radii,
+                    None if foci is None else foci.detach(), ellipsoid_radii, points.detach())
+        mask = select(dense)
+    b, p = mask.nonzero(as_tuple=True)
+    if b.numel() == 0:
+        return dense
+    vals = _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points, b, torch.div(p, N, rounding_mode="floor"),
+                   p % N)
+    return dense.index_put((b, p), vals)
+
+
+def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:
+    """:func:`J` with the nearest point of each contact found without autograd: the same
+    value and gradient (the gradient of a min is that of its arg-min).
+
+    Returns:
+        (B,).
+    """
+    points = _batched_points(points, contacts.shape[0])
+    with torch.no_grad():
+        nearest = _distances(contacts.detach(), points.detach()).argmin(-1)  # (B, K')
+    p = torch.gather(points, 1, nearest.unsqueeze(-1).expand(-1, -1, 3))
+    jk = torch.relu(safe_norm(contacts - p) - _like(contact_radii, contacts))
+    return 0.5 * (jk * jk).sum(-1)
 
 
 def _min_pairs(values: Tensor, smooth: Optional[float]) -> Tensor:

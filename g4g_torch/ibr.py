@@ -41,7 +41,9 @@ class IBRSettings:
     cycle_cos: float = 0.9  #: cos(delta^t, delta^{t-2}) above this ...
     cycle_anti_cos: float = 0.0  #: ... and cos(delta^t, delta^{t-1}) below this: a cycle
     stall_on_norm: bool = False  #: the paper's no-progress test on | |delta^t| - |delta^{t-1}| |
-    memory: int = 1  #: Player 1 blocks this many past escapes at once (the paper: 1)
+    memory: int = 1  #: Player 1 blocks the escapes of this many past rounds at once (the paper: 1)
+    block_candidates: int = 1  #: escapes per round Player 1 blocks: Player 2's best start only
+    #: (the paper: 1), or up to this many of its starts' distinct collision-free end twists
 
 
 @dataclass
@@ -77,7 +79,8 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
     omega = omega0.detach().clone()
     delta = torch.zeros(B, 6, dtype=dt, device=dev)
     delta_2 = torch.zeros(B, 6, dtype=dt, device=dev)  # delta^{t-2}
-    memory = torch.zeros(B, max(1, settings.memory), 6, dtype=dt, device=dev)  # last escapes, newest first
+    C = max(1, settings.block_candidates)
+    memory = torch.zeros(B, max(1, settings.memory) * C, 6, dtype=dt, device=dev)  # last escapes, newest first
     status = torch.full((B,), RUNNING, dtype=torch.long, device=dev)
     rounds = torch.zeros(B, dtype=torch.long, device=dev)
     best_omega = omega.clone()
@@ -92,7 +95,7 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
             break
         t0 = time.perf_counter()
         sub = state.subset(idx)
-        blocked = memory[idx] if settings.memory > 1 else delta[idx]
+        blocked = memory[idx] if settings.memory > 1 or C > 1 else delta[idx]
         r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked)
         omega[idx] = r1.omega
         trans, rot, q = sub.pose(r1.omega)
@@ -134,7 +137,13 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         status[idx] = st
         delta_2[idx] = delta[idx]
         delta[idx] = d_new
-        memory[idx] = torch.cat([d_new.unsqueeze(1), memory[idx, :-1]], dim=1)
+        if C > 1 and getattr(r2, "candidates", None) is not None:
+            new = r2.candidates[:, :C]
+            if new.shape[1] < C:
+                new = torch.cat([new, new.new_zeros(new.shape[0], C - new.shape[1], 6)], dim=1)
+        else:
+            new = torch.cat([d_new.unsqueeze(1), d_new.new_zeros(d_new.shape[0], C - 1, 6)], dim=1)
+        memory[idx] = torch.cat([new, memory[idx, :-C]], dim=1)
         stats = {
             "round": t,
             "active": int(idx.numel()),

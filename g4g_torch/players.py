@@ -80,8 +80,15 @@ def move_object(points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
     return (points - c) @ T[:, :3, :3].transpose(1, 2) + T[:, None, :3, 3] + c
 
 
-def _collision_violation(ps: PointSet, points: Tensor) -> Tensor:
-    """(B, (K+L)N) relu(-psi): one entry per primitive-point pair."""
+def _collision_violation(ps: PointSet, points: Tensor, sparse: bool = True) -> Tensor:
+    """(B, (K+L)N) relu(-psi): one entry per primitive-point pair.
+
+    ``sparse``: build the autograd graph for the penetrating pairs only (the same value and
+    gradient, see :func:`~g4g_torch.energies.psi_active`).
+    """
+    if sparse:
+        return torch.relu(-E.psi_active(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points,
+                                        E.select_penetrating))
     return torch.relu(-E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points))
 
 
@@ -90,6 +97,18 @@ def _self_violation(hand: HandModel, ps: PointSet) -> Tensor:
         return ps.spheres.new_zeros(ps.spheres.shape[0], 0)
     return torch.relu(-E.phi_self_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
                                         hand.sphere_pairs, hand.ellipsoid_sphere_pairs))
+
+
+def _gather_rows(keep: Tensor) -> Optional[Tensor]:
+    """(B, N) bool -> (B, N') indices of the kept columns of each row, padded with the row's
+    first kept one (duplicates are harmless under a min); None when nothing would be dropped."""
+    n_keep = keep.sum(1)
+    n_max = max(1, int(n_keep.max()))
+    if n_max >= keep.shape[1]:
+        return None
+    order = torch.argsort((~keep).to(torch.int8), dim=1, stable=True)[:, :n_max]
+    pos = torch.arange(n_max, device=keep.device).unsqueeze(0)
+    return torch.where(pos < n_keep.unsqueeze(1), order, order[:, :1])
 
 
 class Player1:
@@ -107,7 +126,7 @@ class Player1:
     """
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
-                 smooth_tau: float = 1e-3, escape_fractions=(1.0,)):
+                 smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -116,6 +135,7 @@ class Player1:
         self.hand, self.settings = hand, settings
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
         self.escape_fractions = fr
+        self.sparse = sparse  #: autograd graphs over the pairs that carry a gradient only (exact)
 
     def terms(self, state: RobotState, omega: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor]):
@@ -123,33 +143,78 @@ class Player1:
 
         Returns:
             J (B,), and a dict of violations: nominal (B, (K+L)N), self (B, P_self),
-            escape (B, 1).
+            escape (B, E*F).
         """
         trans, rot, q = state.pose(omega)
         ps = self.hand(trans, rot, q)
-        f = E.J(ps.contacts, ps.contact_radii, points)
-        groups = {"nominal": _collision_violation(ps, points), "self": _self_violation(self.hand, ps)}
+        if not self.sparse:
+            f = E.J(ps.contacts, ps.contact_radii, points)
+            groups = {"nominal": _collision_violation(ps, points, False), "self": _self_violation(self.hand, ps)}
+            if delta is not None:
+                groups["escape"] = self.escape_violation(ps, points, centre, delta)
+            return f, groups
+        f = E.J_active(ps.contacts, ps.contact_radii, points)
+        with torch.no_grad():
+            dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
+        nominal = torch.relu(-self._at(ps, points, dense, dense < 0))
+        groups = {"nominal": nominal, "self": _self_violation(self.hand, ps)}
         if delta is not None:
-            groups["escape"] = self.escape_violation(ps, points, centre, delta)
+            groups["escape"] = self.escape_violation(ps, points, centre, delta, dense)
         return f, groups
 
-    def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
+    @staticmethod
+    def _at(ps: PointSet, points: Tensor, dense: Tensor, mask: Tensor, fill: Optional[Tensor] = None) -> Tensor:
+        """``fill`` (default ``dense``, no gradient) with the pairs in ``mask`` (B, P) re-evaluated
+        against ``points`` with autograd."""
+        base = dense if fill is None else fill
+        b, p = mask.nonzero(as_tuple=True)
+        if b.numel() == 0:
+            return base
+        N = points.shape[1]
+        vals = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points, b,
+                         torch.div(p, N, rounding_mode="floor"), p % N)
+        return base.index_put((b, p), vals)
+
+    def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
+                         dense: Optional[Tensor] = None) -> Tensor:
         """relu(phi(x_R, exp(s delta))): (B, E*F) for delta (B, 6) or several escapes (B, E, 6),
         and the F escape fractions s.
 
-        Zero twists (no escape to block) give zero violation.
+        Zero twists (no escape to block) give zero violation. With ``dense`` (B, P), the
+        nominal psi without a graph, only the points that can hold the min at the moved pose are
+        evaluated: a moved point is ``|dp_n|`` from its nominal place and every psi is
+        2-Lipschitz in the point (1 for spheres, 2 for the focal sums), so its moved clearance
+        lies in ``clearance_n +- 2 |dp_n|``; only points whose lower bound is below the smallest
+        upper bound (plus the smooth min's window) can matter. The value and gradient are exact.
         """
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         B, n_esc = delta.shape[:2]
         smooth = self.smooth_tau if self.escape_min == "smooth" else None
+        N = points.shape[1]
+        if dense is not None:
+            with torch.no_grad():
+                clr = dense.reshape(B, -1, N).amin(1)  # (B, N) nominal clearance of each point
         out = []
         for e in range(n_esc):
             d = delta[:, e]
             has = (d.abs().sum(1) > 0).to(points.dtype)
             for frac in self.escape_fractions:
                 moved = move_object(points, centre, frac * d)
-                phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+                if dense is None:
+                    phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+                else:
+                    with torch.no_grad():
+                        disp = 2.0 * (moved - points).norm(dim=-1)  # (B, N) Lipschitz 2 bounds both kinds
+                        thr = (clr + disp).amin(1, keepdim=True) + (0.0 if smooth is None else 40.0 * smooth)
+                        near = clr - disp <= thr  # (B, N) points that can hold the min
+                        sub = _gather_rows(near)
+                    if sub is None:
+                        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)
+                    else:
+                        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
+                                  torch.gather(moved, 1, sub.unsqueeze(-1).expand(-1, -1, 3)))
+                    phi_d = E._min_pairs(v, smooth)
                 out.append(torch.relu(phi_d) * has)
         return torch.stack(out, dim=1)
 
@@ -178,6 +243,8 @@ class P2Result:
     fevals: int
     mu_norm: Tensor
     rho: Tensor
+    candidates: Optional[Tensor] = None  #: (B, S, 6) every start's end twist, largest first;
+    #: zeros where that start did not end collision-free
 
 
 class Player2:
@@ -194,7 +261,7 @@ class Player2:
     """
 
     def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 4, start_scale: float = 0.5,
-                 seed: int = 0, objective_weight: float = 1e-6):
+                 seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True):
         self.eps = torch.as_tensor(eps, dtype=torch.float64)
         if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
             raise ValueError(f"eps must be 6 positive numbers (rad x3, m x3), got {eps!r}")
@@ -202,6 +269,7 @@ class Player2:
             raise ValueError(f"starts must be >= 1, got {starts}")
         self.settings, self.starts, self.start_scale, self.seed = settings, starts, start_scale, seed
         self.objective_weight = objective_weight
+        self.sparse = sparse  #: autograd graphs over the penetrating pairs only (exact)
 
     def start_directions(self, dtype, device) -> Tensor:
         """(S, 6) unit directions in eps-normalised space.
@@ -273,7 +341,12 @@ class Player2:
         def fn(w, idx):
             delta = E.s_O(w, eps)
             moved = move_object(P[idx], c[idx] if c.dim() == 2 else c, delta)
-            g = torch.relu(-E.psi(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved))
+            if self.sparse:
+                v = E.psi_active(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved,
+                                 E.select_penetrating)
+            else:
+                v = E.psi(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved)
+            g = torch.relu(-v)
             return -scale * ((delta / eps) ** 2).sum(1), g
 
         res = augmented_lagrangian(fn, omega0, self.settings)
@@ -287,6 +360,10 @@ class Player2:
         d = delta[ar, best]
         any_feas = feas.any(1)
         d = torch.where(any_feas.unsqueeze(1), d, torch.zeros_like(d))
+        order = score.argsort(dim=1, descending=True)
+        cand = torch.where(feas.unsqueeze(-1), delta, torch.zeros_like(delta))
+        cand = torch.gather(cand, 1, order.unsqueeze(-1).expand(-1, -1, 6))
         return P2Result(delta=d, norm=d.norm(dim=1), normalised=(d / eps).norm(dim=1), feasible=any_feas,
                         violation=viol[ar, best], fevals=res.fevals,
-                        mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best])
+                        mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best],
+                        candidates=cand)

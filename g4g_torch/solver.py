@@ -21,7 +21,7 @@ from .objects import ObjectModel
 from .players import Player1, Player2, RobotState
 from .se3 import matrix_to_quaternion, quaternion_to_matrix
 
-__all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify"]
+__all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify", "certify_escapes"]
 
 
 @dataclass
@@ -47,6 +47,7 @@ class GraspSolverCfg:
     #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
     #: 39 / 60 / 68 / 117 / 792 ms per grasp.
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
+    p1_block_candidates: int = 1  #: escapes per round Player 1 blocks (Player 2's best start only: 1)
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
@@ -190,7 +191,8 @@ class GraspSolver:
         if self.cfg.method == "game":
             out = ibr(self.player1, self.player2, state, omega0, points, centre,
                       IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
-                                  stall_on_norm=self.cfg.stall_on_norm, memory=self.cfg.p1_memory),
+                                  stall_on_norm=self.cfg.stall_on_norm, memory=self.cfg.p1_memory,
+                                  block_candidates=self.cfg.p1_block_candidates),
                       on_round=on_round)
             omega, delta = out.omega, out.delta
             status = [STATUS_NAMES[i] for i in out.status.tolist()]
@@ -227,6 +229,17 @@ def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, se
         (B,) the escape |delta|; ``inf`` where no start ends collision-free, which happens when
         the grasp itself penetrates the object (such a grasp is stuck, not firm).
     """
+    return certify_escapes(hand, result, starts, eps, settings, centre)[0]
+
+
+def certify_escapes(hand: HandModel, result: GraspResult, starts: int = 64, eps=None,
+                    settings: Optional[ALSettings] = None, centre: Optional[Tensor] = None):
+    """:func:`certify`, returning both (escape |delta| (B,), escape |delta / eps| (B,)).
+
+    The first mixes radians and metres as the paper's stop test does (the box's corner is
+    0.0194 at the default eps); the second weighs each component by its box, as Player 2's
+    objective does (the corner is sqrt(6) = 2.449). Both are ``inf`` for a stuck grasp.
+    """
     dt = hand.dtype
     eps = eps if eps is not None else [0.01] * 3 + [0.005] * 3
     p2 = Player2(eps, settings or ALSettings(), starts=starts, seed=12345)
@@ -237,5 +250,7 @@ def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, se
     with torch.no_grad():
         ps = hand(result.root_pos.to(dt), quaternion_to_matrix(result.root_quat.to(dt)), result.joint_angles.to(dt))
     res = p2.solve(hand, ps, points, centre.to(dt))
-    esc = torch.where(res.feasible, res.norm, torch.full_like(res.norm, float("inf")))
-    return esc.detach().cpu()
+    inf = torch.full_like(res.norm, float("inf"))
+    esc = torch.where(res.feasible, res.norm, inf)
+    esc_n = torch.where(res.feasible, res.normalised, inf)
+    return esc.detach().cpu(), esc_n.detach().cpu()

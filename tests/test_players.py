@@ -186,3 +186,88 @@ def test_certificate_free_object_escapes_fully_and_penetration_is_stuck(barrett)
     inside = ps.spheres[0, :1] + 1e-3 * cube_grid()
     esc = certify(barrett, SimpleNamespace(object_points=inside[None], **pose), starts=4)
     assert torch.isinf(esc[0])
+
+
+@pytest.mark.parametrize("select,reduce", [
+    (E.select_penetrating, lambda v: torch.relu(-v).sum(1)),
+    (E.select_min, lambda v: v.amin(1)),
+    (E.select_smooth_min(1e-3), lambda v: -1e-3 * torch.logsumexp(-v / 1e-3, 1)),
+])
+def test_psi_active_equals_psi_in_value_and_gradient(select, reduce):
+    g = torch.Generator().manual_seed(0)
+    B, K, L, N = 3, 4, 5, 50
+    c = (torch.randn(B, K, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
+    f = (torch.randn(B, L, 2, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
+    pts = (torch.randn(B, N, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
+    sr, er = torch.rand(K, generator=g, dtype=DT) * 0.02, torch.rand(L, generator=g, dtype=DT) * 0.01
+    a = reduce(E.psi(c, sr, f, er, pts))
+    b = reduce(E.psi_active(c, sr, f, er, pts, select))
+    assert float(a.detach().abs().max()) > 0  # something penetrates: the test is not vacuous
+    ga = torch.autograd.grad(a.sum(), (c, f, pts))
+    gb = torch.autograd.grad(b.sum(), (c, f, pts))
+    assert torch.allclose(a, b, atol=1e-12)
+    for x, y in zip(ga, gb):
+        assert torch.allclose(x, y, atol=1e-10)
+
+
+def test_J_active_equals_J():
+    g = torch.Generator().manual_seed(1)
+    c = (torch.randn(2, 3, 3, generator=g, dtype=DT) * 0.05).requires_grad_()
+    pts = torch.randn(2, 40, 3, generator=g, dtype=DT) * 0.03
+    r = torch.tensor([0.001, 0.002, 0.003], dtype=DT)
+    a, b = E.J(c, r, pts), E.J_active(c, r, pts)
+    assert float(a.min()) > 0
+    assert torch.allclose(a, b, atol=1e-14)
+    assert torch.allclose(torch.autograd.grad(a.sum(), c)[0], torch.autograd.grad(b.sum(), c)[0], atol=1e-12)
+
+
+@pytest.mark.parametrize("escape_min", ["hard", "smooth"])
+def test_player1_sparse_terms_equal_dense(barrett, escape_min):
+    """The sparse evaluation (graphs over penetrating pairs, escape min over the points that can
+    hold it) gives Player 1 the same terms and gradient as the dense one."""
+    from g4g_torch.objects import ObjectModel
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    s = GraspSolver(barrett, GraspSolverCfg(escape_min=escape_min))
+    B = 4
+    points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
+    gen = torch.Generator().manual_seed(2)
+    omega0 = omega0 + 0.3 * torch.randn(omega0.shape, generator=gen, dtype=DT)  # some penetration
+    delta = torch.randn(B, 3, 6, generator=gen, dtype=DT) * torch.tensor(EPS, dtype=DT)
+    out = []
+    for sparse in (True, False):
+        s.player1.sparse = sparse
+        w = omega0.clone().requires_grad_(True)
+        f, groups = s.player1.terms(state, w, points, centre, delta)
+        loss = 1e3 * f.sum() + sum((v * torch.linspace(1, 2, v.shape[1], dtype=DT)).sum() for v in groups.values())
+        out.append((f.detach(), {k: v.detach() for k, v in groups.items()}, torch.autograd.grad(loss, w)[0]))
+    (fa, ga, da), (fb, gb, db) = out
+    assert float(ga["nominal"].max()) > 0 and float(ga["escape"].max()) > 0
+    assert torch.allclose(fa, fb, atol=1e-14)
+    for k in ga:
+        assert torch.allclose(ga[k], gb[k], atol=1e-12), k
+    assert torch.allclose(da, db, rtol=1e-9, atol=1e-9)
+
+
+def test_player2_sparse_equals_dense():
+    ps = cage(open_face=(0, 1.0))
+    pts = cube_grid()[None]
+    res = []
+    for sparse in (True, False):
+        p2 = Player2(EPS, ALSettings(), starts=6, sparse=sparse)
+        res.append(p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT)))
+    assert torch.allclose(res[0].delta, res[1].delta, atol=1e-9)
+
+
+def test_player2_candidates_are_sorted_feasible_escapes():
+    ps = cage(open_face=(0, 1.0))
+    res, pts = attack(ps, starts=8)
+    cand = res.candidates[0]
+    assert cand.shape == (8, 6)
+    eps = torch.tensor(EPS, dtype=DT)
+    score = ((cand / eps) ** 2).sum(1)
+    assert torch.all(score[:-1] >= score[1:] - 1e-12)
+    assert torch.allclose(cand[0], res.delta[0])
+    for d in cand[score > 0]:  # each non-zero candidate is collision-free
+        moved = move_object(pts, torch.zeros(1, 3, dtype=DT), d[None])
+        assert float(E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)) >= -1e-5
