@@ -290,3 +290,50 @@ def test_workers_give_the_same_result(tmp_path):
     assert np.array_equal(a.success_dro, b.success_dro) and np.array_equal(a.success_strict, b.success_strict)
     assert np.allclose(a.displacement_m, b.displacement_m, atol=1e-9)
     assert set(PROTOCOLS) == {"dro", "strict"} and len(DIRECTIONS) == 6
+
+
+def test_collision_pieces_sources(tmp_path):
+    """Built-ins carry their pieces; a lone non-convex mesh falls back to the hull with a warning
+    (or to a decomposition made here when coacd is installed); pieces beside a mesh are used."""
+    from g4g_torch.sim_scene import SimWarning, collision_pieces
+
+    mug = ObjectModel.builtin("mug")
+    pieces, src = collision_pieces(mug)
+    assert src == "pieces" and len(pieces) == len(mug.convex_pieces) == 4
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    ObjectModel.builtin("torus").mesh.export(lone / "torus.stl")
+    torus = ObjectModel.from_file(lone / "torus.stl")
+    try:
+        import coacd  # noqa: F401
+
+        pieces, src = collision_pieces(torus)
+        assert src == "coacd" and len(pieces) > 1
+    except ImportError:
+        with pytest.warns(SimWarning, match="convex hull"):
+            pieces, src = collision_pieces(torus)
+        assert src == "hull" and len(pieces) == 1
+    beside = tmp_path / "beside"
+    beside.mkdir()
+    ObjectModel.builtin("torus").mesh.export(beside / "torus.stl")
+    decomposition = ObjectModel.builtin("torus").convex_pieces
+    import trimesh
+
+    trimesh.Scene(decomposition).export(beside / "coacd_allinone.obj")
+    torus2 = ObjectModel.from_file(beside / "torus.stl")
+    pieces, src = collision_pieces(torus2)
+    assert src == "pieces" and len(pieces) == len(decomposition)
+    hand = _cage_hand(tmp_path, walls=())
+    scene = build_scene(hand, torus2)
+    assert len(scene.obj_geoms) == len(decomposition)
+
+
+def test_cmap_object_scene(reference_dir, tmp_path):
+    """A CMapDataset mesh with its shipped CoACD pieces: one geom per piece, mass = 500 x volume."""
+    mesh = reference_dir / "objects" / "cmap" / "contactdb" / "apple" / "apple.stl"
+    if not mesh.is_file():
+        pytest.skip(f"{mesh.name} absent from the reference folder")
+    obj = ObjectModel.from_file(mesh)
+    scene = build_scene(_cage_hand(tmp_path, walls=()), obj)
+    assert scene.pieces_source == "pieces" and len(scene.obj_geoms) == len(obj.convex_pieces) > 1
+    assert scene.model.body_mass[scene.obj_body] == pytest.approx(500.0 * obj.volume, rel=1e-9)
