@@ -234,7 +234,6 @@ def simulate(scene: Scene, qpos: np.ndarray, pre: np.ndarray, squeeze: np.ndarra
     m = scene.model
     set_contact(scene, friction, torsional_length=cfg.torsional_length, solref=cfg.solref, solimp=cfg.solimp)
     N = qpos.shape[0]
-    nq = m.nq
     workers = max(1, int(workers))
     datas = [mujoco.MjData(m) for _ in range(workers)]
     d = datas[0]

@@ -128,9 +128,9 @@ def collision_pieces(obj) -> tuple:
     except Exception as exc:  # pragma: no cover - decomposition failures vary
         warnings.warn(f"{label}: convex decomposition failed ({type(exc).__name__}: {exc})", SimWarning,
                       stacklevel=2)
-    warnings.warn(f"{label}: no convex decomposition ({Path(obj.path).parent / 'coacd_allinone.obj' if obj.path else 'none'}"
-                  " absent, coacd not installed); simulating the convex hull, which fills the object's "
-                  "concavities", SimWarning, stacklevel=2)
+    beside = f"no {Path(obj.path).parent / 'coacd_allinone.obj'}" if obj.path else "no pieces"
+    warnings.warn(f"{label}: no convex decomposition ({beside}, and the coacd package is not installed); "
+                  "simulating its convex hull, which fills the object's concavities", SimWarning, stacklevel=2)
     return [obj.mesh.convex_hull], "hull"
 
 
