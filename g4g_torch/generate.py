@@ -638,13 +638,13 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
                 if progress:
                     progress(unit.size, spec.id)
                 continue
+            if solver is None:  # not per object: a bad robot is no object's failure
+                solver = GraspSolver(cfg.robot, cfg.solver_cfg())
             try:
                 if cache[0] != spec.id:
                     cache = (spec.id, None)
                     cache = (spec.id, _load(spec, cfg.scale))
                 obj = cache[1]
-                if solver is None:
-                    solver = GraspSolver(cfg.robot, cfg.solver_cfg())
                 res = solver.solve(obj, num_grasps=unit.size, seed=unit.seed)
             except KeyboardInterrupt:
                 raise
