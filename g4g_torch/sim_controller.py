@@ -49,6 +49,10 @@ def closing_signs(hand_cfg, qpos: np.ndarray, object_center: np.ndarray) -> np.n
     joints. ``qpos``: (N, 7 + M) grasps (root xyz, quat wxyz, joints in hand_cfg.joint_names order)."""
     qpos = np.atleast_2d(np.asarray(qpos, dtype=np.float64))
     m = hand_cfg.mj_model
+    if m is None:
+        from .kinematics import load_mj_model
+
+        m = load_mj_model(hand_cfg.model_path)
     tree = hand_cfg.tree
     d = mujoco.MjData(m)
     joints = list(hand_cfg.joint_names)
