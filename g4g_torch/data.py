@@ -29,6 +29,7 @@ __all__ = ["GraspDataset", "STATUS_CODES"]
 STATUS_CODES = {"converged": 0, "cycle": 1, "stalled": 2, "max_rounds": 3, "infeasible": 4, "player1": 5}
 
 _PER_SAMPLE = ("qpos", "pregrasp_qpos", "squeeze_qpos", "J", "escape", "violation_nominal")
+_LABELS = {"success": "sim_success", "success_strict": "sim_success_strict"}
 
 
 class GraspDataset(Dataset):
@@ -48,7 +49,8 @@ class GraspDataset(Dataset):
         ``qpos`` (7+M,), ``root_pos`` (3,), ``root_quat`` (4,) wxyz, ``joint_angles`` (M,),
         ``pregrasp_qpos`` / ``squeeze_qpos`` (7+M,) (NaN where missing), ``object_points`` (N, 3),
         ``J`` (), ``escape`` () |delta| (NaN for player1), ``penetration`` (), ``success`` ()
-        1 / 0, NaN where not labelled, ``status`` () int (:data:`STATUS_CODES`), ``object_index`` ()
+        1 / 0 by the simulation's chosen protocol (D(R,O)'s by default), NaN where not labelled,
+        ``success_strict`` () likewise by the strict protocol, ``status`` () int (:data:`STATUS_CODES`), ``object_index`` ()
         into :attr:`object_ids`, ``grasp_index`` () among the object's grasps.
 
     Attributes: ``joint_names``, ``qpos_layout``, ``robot``, ``object_ids``, ``files``.
@@ -65,8 +67,8 @@ class GraspDataset(Dataset):
         self._cache_size = max(1, int(cache_chunks))
         self._objects: Dict[tuple, object] = {}
         self._meta: List[Dict[str, np.ndarray]] = []
-        cols: Dict[str, List[np.ndarray]] = {k: [] for k in _PER_SAMPLE + ("success", "status", "grasp_index",
-                                                                            "object_index", "file", "row")}
+        cols: Dict[str, List[np.ndarray]] = {k: [] for k in _PER_SAMPLE + tuple(_LABELS) + (
+            "status", "grasp_index", "object_index", "file", "row")}
         self.object_ids: List[str] = []
         self.joint_names = self.qpos_layout = self.robot = None
         for fi, f in enumerate(files):
@@ -84,10 +86,9 @@ class GraspDataset(Dataset):
                 self.object_ids.append(oid)
             for k in _PER_SAMPLE:
                 cols[k].append(np.asarray(d[k], dtype=np.float64))
-            if bool(d["sim_labelled"]):
-                cols["success"].append(d["sim_success"].astype(np.float64))
-            else:
-                cols["success"].append(np.full(B, np.nan))
+            for k, key in _LABELS.items():
+                labelled = bool(d["sim_labelled"]) and key in d
+                cols[k].append(d[key].astype(np.float64) if labelled else np.full(B, np.nan))
             cols["status"].append(np.array([STATUS_CODES.get(str(s), -1) for s in d["status"]], dtype=np.int64))
             cols["grasp_index"].append(d["grasp_index"].astype(np.int64))
             cols["object_index"].append(np.full(B, self.object_ids.index(oid), dtype=np.int64))
@@ -160,6 +161,7 @@ class GraspDataset(Dataset):
             "J": torch.tensor(d["J"][i], dtype=dt), "escape": torch.tensor(d["escape"][i], dtype=dt),
             "penetration": torch.tensor(d["violation_nominal"][i], dtype=dt),
             "success": torch.tensor(d["success"][i], dtype=dt),
+            "success_strict": torch.tensor(d["success_strict"][i], dtype=dt),
             "status": torch.tensor(d["status"][i]), "object_index": torch.tensor(d["object_index"][i]),
             "grasp_index": torch.tensor(d["grasp_index"][i]),
         }

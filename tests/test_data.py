@@ -39,7 +39,7 @@ def test_items_and_batches_have_the_right_shapes(runs):
     assert it["root_pos"].shape == (3,) and it["root_quat"].shape == (4,) and it["joint_angles"].shape == (M,)
     assert it["object_points"].shape == (32, 3) and it["pregrasp_qpos"].shape == (7 + M,)
     assert it["status"].item() == STATUS_CODES["player1"] and it["object_index"].item() == 1
-    assert torch.isnan(it["success"])  # not labelled
+    assert torch.isnan(it["success"]) and torch.isnan(it["success_strict"])  # not labelled
     b = next(iter(DataLoader(ds, batch_size=4, shuffle=True, generator=torch.Generator().manual_seed(0))))
     assert b["qpos"].shape == (4, 7 + M) and b["object_points"].shape == (4, 32, 3) and b["J"].shape == (4,)
     assert GraspDataset(runs / "plain", points=False)[0].get("object_points") is None
@@ -97,3 +97,18 @@ def test_hdf5_dataset_equals_npz(runs, tmp_path):
 def test_empty_folder_is_a_clear_error(tmp_path):
     with pytest.raises(ValueError, match="no chunk files"):
         GraspDataset(tmp_path)
+
+
+def test_simulation_labels(tmp_path):
+    try:
+        import g4g_torch.sim  # noqa: F401
+    except ImportError:
+        pytest.skip("g4g_torch.sim absent: no simulation labels")
+    generate(cfg(objects="cube_small", grasps_per_object=2, label_sim=True), tmp_path / "sim", progress=False)
+    ds = GraspDataset(tmp_path / "sim")
+    d = read_chunk(chunk_files(tmp_path / "sim")[0])
+    for i in range(2):
+        assert ds[i]["success"].item() == float(d["sim_success"][i])
+        assert ds[i]["success_strict"].item() == float(d["sim_success_strict"][i])
+        assert torch.isfinite(ds[i]["pregrasp_qpos"]).all() and torch.isfinite(ds[i]["squeeze_qpos"]).all()
+    assert len(GraspDataset(tmp_path / "sim", only_success=True)) == int(d["sim_success"].sum())
