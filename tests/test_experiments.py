@@ -1,0 +1,200 @@
+"""experiments/compare.py and experiments/force_sweep.py: --quick runs on a tiny CMapDataset-like
+folder of built-in meshes, their outputs, resuming, and the consistency of the two scripts."""
+import csv
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+EXP = REPO / "experiments"
+
+
+def _module(name):
+    if str(EXP) not in sys.path:
+        sys.path.insert(0, str(EXP))
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, EXP / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[name]
+
+
+def read_csv(p):
+    with open(p, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def mesh_folder(tmp_path_factory):
+    """A CMapDataset-shaped folder: <dataset>/<object>/<object>.stl, coacd_allinone.obj, split.csv."""
+    from g4g_torch.objects import ObjectModel
+
+    root = tmp_path_factory.mktemp("cmap")
+    rows = []
+    for name, builtin, split in (("box", "cube_small", "train"), ("can", "cylinder_can", "validate"),
+                                 ("ball", "sphere", "train")):
+        d = root / "toy" / name
+        d.mkdir(parents=True)
+        obj = ObjectModel.builtin(builtin)
+        obj.mesh.export(d / f"{name}.stl")
+        rows.append(f"toy+{name},toy,{name},{split},toy/{name}/{name}.stl,,original")
+    (root / "split.csv").write_text("name,dataset,object,split,mesh,collision_mesh,mesh_status\n" + "\n".join(rows) + "\n")
+    return root
+
+
+@pytest.fixture(scope="module")
+def compare_run(mesh_folder, tmp_path_factory):
+    C = _module("compare")
+    out = tmp_path_factory.mktemp("cmp") / "out"
+    assert C.main(["--quick", "--objects", str(mesh_folder), "--hands", "barrett", "--workers", "1",
+                   "--out", str(out)]) == 0
+    return C, out
+
+
+def test_compare_quick_outputs(compare_run):
+    C, out = compare_run
+    for f in ("grasps.csv", "per_object.csv", "summary.csv", "by_status.csv", "summary.json", "config.json",
+              "distribution.png", "srwp.png", "runtime.png", "by_status.png", "penetration.png"):
+        assert (out / f).is_file() and (out / f).stat().st_size > 0, f
+    assert list((out / "tb").glob("events.out.tfevents.*")), "no TensorBoard run"
+    rows = read_csv(out / "grasps.csv")
+    # --quick: the first 2 objects of split.csv, 2 grasps, both methods
+    assert {r["object"] for r in rows} == {"toy+box", "toy+can"}
+    assert len(rows) == 2 * 2 * 2
+    assert {r["method"] for r in rows} == {"game", "player1"}
+    assert all(r["status"] == "player1" for r in rows if r["method"] == "player1")
+    assert all(r["status"] in ("converged", "cycle", "stalled", "max_rounds", "infeasible")
+               for r in rows if r["method"] == "game")
+    # the same clouds and starts for both methods
+    for o in ("toy+box", "toy+can"):
+        assert len({r["seed"] for r in rows if r["object"] == o}) == 1
+    s = json.loads((out / "summary.json").read_text())
+    assert s["objects"] == 2 and s["grasps_per_object"] == 2 and s["complete"] is True
+    assert set(s["protocols"]) == {"dro", "strict"}
+    per = read_csv(out / "per_object.csv")
+    for p in ("dro", "strict"):
+        for m in ("game", "player1"):
+            sel = [r for r in rows if r["method"] == m]
+            rate = np.mean([int(r[f"success_{p}"]) for r in sel])
+            assert s["protocols"][p]["barrett"][m] == pytest.approx(rate)
+            po = [float(r[f"success_{p}"]) for r in per if r["method"] == m]
+            assert np.mean(po) == pytest.approx(rate)  # equal grasps per object: pooled = mean of objects
+            sr = s["srwp"][p]["barrett"][m]
+            assert 0.0 <= sr["srwp_sole"] <= sr["srwp"] <= 1.0
+        w = s["srwp"][p]["barrett"]
+        # every object has a winner; tied objects count for both methods
+        assert w["game"]["srwp"] + w["player1"]["srwp"] == pytest.approx(1.0 + w["game"]["ties"] / 2)
+    assert s["seconds_per_grasp"]["barrett"] == pytest.approx(
+        np.mean([float(r["solve_seconds_per_grasp"]) for r in rows if r["method"] == "game"]))
+    # strict success implies no deep penetration
+    for r in rows:
+        if int(r["success_strict"]):
+            assert float(r["penetration_m"]) <= 0.005
+    st = read_csv(out / "by_status.csv")
+    assert sum(int(r["n"]) for r in st if r["method"] == "game") == 4
+    # the grasp files named in the rows exist and hold the rows' grasps
+    from g4g_torch.io import load_grasps
+
+    r0 = rows[0]
+    g = load_grasps(out / r0["grasp_file"])
+    assert str(g["status"][int(r0["grasp_index"])]) == r0["status"]
+
+
+def test_compare_resume_skips_done_units(compare_run, mesh_folder):
+    """Two parts removed, the rerun (2 worker processes) redoes those two only, bit for bit."""
+    C, out = compare_run
+    parts = [C.part_path(out, "barrett", "game", "toy+can"), C.part_path(out, "barrett", "player1", "toy+box")]
+    before = {p: p.stat().st_mtime_ns for p in (out / "parts").rglob("*.csv")}
+    assert len(before) == 4
+    old = {p: read_csv(p) for p in parts}
+    for p in parts:
+        p.unlink()
+    assert C.main(["--quick", "--objects", str(mesh_folder), "--hands", "barrett", "--workers", "2",
+                   "--out", str(out)]) == 0
+    after = {p: p.stat().st_mtime_ns for p in (out / "parts").rglob("*.csv")}
+    assert set(after) == set(before)
+    assert all(after[p] == before[p] for p in before if p not in parts), "a finished unit was redone"
+    assert not list((out / "parts").rglob(".*.tmp*")), "temporary files left behind"
+    assert "2 units done before, 2 to run on 2 workers" in (out / "run.log").read_text()
+    skip = {"solve_seconds_per_grasp", "sim_seconds_per_grasp"}
+    for p in parts:  # same seeds -> the same grasps and outcomes
+        for a, b in zip(old[p], read_csv(p)):
+            assert {k: v for k, v in a.items() if k not in skip} == {k: v for k, v in b.items() if k not in skip}
+    assert len(read_csv(out / "grasps.csv")) == 8
+
+
+def test_compare_refuses_other_config(compare_run, mesh_folder):
+    C, out = compare_run
+    with pytest.raises(SystemExit, match="another configuration"):
+        C.main(["--quick", "--objects", str(mesh_folder), "--hands", "barrett", "--seed", "7", "--out", str(out)])
+
+
+def test_force_sweep_quick_reuses_compare_grasps(compare_run, mesh_folder, tmp_path):
+    """force_sweep on compare's grasps; at the 'dro' protocol's own force (0.5 x mass) and
+    friction (3.0) it reproduces compare's dro success grasp by grasp."""
+    _, cmp_out = compare_run
+    S = _module("force_sweep")
+    out = tmp_path / "sweep"
+    assert S.main(["--quick", "--objects", str(mesh_folder), "--hands", "barrett", "--grasps-from", str(cmp_out),
+                   "--forces", "0.5,7.5", "--frictions", "3.0,0.1", "--workers", "1", "--out", str(out)]) == 0
+    for f in ("sweep.csv", "sweep_summary.csv", "summary.json", "force_sweep.png", "friction_sweep.png"):
+        assert (out / f).is_file() and (out / f).stat().st_size > 0, f
+    assert list((out / "tb").glob("events.out.tfevents.*"))
+    rows = read_csv(out / "sweep.csv")
+    assert len(rows) == 2 * 2 * 2 * 4  # objects x methods x grasps x sweep points
+    assert {r["grasp_source"] for r in rows} == {"compare"}
+    cmp_rows = {(r["method"], r["object"], int(r["grasp"])): int(r["success_dro"])
+                for r in read_csv(cmp_out / "grasps.csv")}
+    for sweep, key, base in (("force", "force_scale", 0.5), ("friction", "friction", 3.0)):
+        sel = [r for r in rows if r["sweep"] == sweep and float(r[key]) == base]
+        assert len(sel) == 8
+        for x in sel:
+            assert int(x["success"]) == cmp_rows[(x["method"], x["object"], int(x["grasp"]))], x
+    s = json.loads((out / "summary.json").read_text())
+    assert s["objects"] == 2 and s["grasps_per_object"] == 2 and s["protocol"] == "dro"
+    assert set(s["sweeps"]["force"]["barrett"]) == {"game", "player1"}
+
+
+def test_force_sweep_solves_when_no_grasps_given(mesh_folder, tmp_path):
+    S = _module("force_sweep")
+    out = tmp_path / "sweep_solved"
+    assert S.main(["--quick", "--objects", str(mesh_folder), "--max-objects", "1", "--hands", "barrett",
+                   "--methods", "player1", "--forces", "0.5", "--frictions", "0.3", "--workers", "1",
+                   "--out", str(out)]) == 0
+    rows = read_csv(out / "sweep.csv")
+    assert len(rows) == 2 * 2 and {r["grasp_source"] for r in rows} == {"solved"}
+
+
+def test_objects_from_builtin_names_and_plain_folder(tmp_path):
+    C = _module("compare")
+    objs = C.resolve_objects("cube_small,mug")
+    assert [o[0] for o in objs] == ["cube_small", "mug"]
+    from g4g_torch.objects import ObjectModel
+
+    (tmp_path / "a").mkdir()
+    ObjectModel.builtin("sphere").mesh.export(tmp_path / "a" / "a.stl")
+    objs = C.resolve_objects(str(tmp_path))
+    assert [(o[0], o[2]) for o in objs] == [("a", "a/a.stl")]  # relative to the folder, no machine path
+    with pytest.raises(SystemExit):
+        C.resolve_objects(str(tmp_path), split="train")
+
+
+def test_cmap_dataset_split(reference_dir):
+    """The shared CMapDataset: 58 objects (48 train, 10 validate), meshes in metres."""
+    C = _module("compare")
+    root = reference_dir / "objects" / "cmap"
+    if not (root / "split.csv").is_file():
+        pytest.skip(f"no CMapDataset split.csv under the reference folder ({root.name})")
+    objs = C.resolve_objects(str(root))
+    assert len(objs) == 58
+    assert sum(o[3] == "train" for o in objs) == 48 and sum(o[3] == "validate" for o in objs) == 10
+    assert all(Path(o[1]).is_file() for o in objs)
+    assert all(not Path(o[2]).is_absolute() for o in objs)
+    man = json.loads((root / "manifest.json").read_text())
+    ext = np.array([o["extents_m"] for o in man["objects"]])
+    assert 0.02 < ext.max(axis=1).min() and ext.max() < 0.5  # metres: 2 cm to 50 cm
