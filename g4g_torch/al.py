@@ -42,6 +42,9 @@ class ALSettings:
     #: 1.8 % of its slope at 0 and spans 98 % of the box.
     min_outer: int = 4  #: outer steps (rho grown to rho0 * factor^(min_outer-1)) before the
     #: relative-improvement test applies, so that a still-small penalty does not stop a sample
+    constraint_scale: float = 1.0  #: the violations enter L_rho (and the multiplier update) in
+    #: units of 1 / constraint_scale: 1e3 measures metres in millimetres, so that rho_0 = 1 is
+    #: not negligible against millimetre violations. Tolerances stay in the caller's units.
 
 
 @dataclass
@@ -59,7 +62,9 @@ ObjectiveFn = Callable[[Tensor, Tensor], Tuple[Tensor, Tensor]]
 
 
 def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
-                         active: Optional[Tensor] = None, f_min: Optional[float] = None) -> ALResult:
+                         active: Optional[Tensor] = None, f_min: Optional[float] = None,
+                         fn_inner: Optional[ObjectiveFn] = None,
+                         on_outer: Optional[Callable[[Tensor, Tensor], None]] = None) -> ALResult:
     """Minimise f(w) subject to g(w) = 0 (g >= 0 are the clipped violations), per sample.
 
     Each outer step runs one L-BFGS on the samples still running only, so a few slow samples
@@ -72,6 +77,10 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
         active: (B,) bool, samples to solve (others are returned unchanged).
         f_min: a known lower bound of f (0 for J); a sample that starts feasible at f = f_min
             has nothing to do and is skipped.
+        fn_inner: a cheaper stand-in for ``fn`` inside the inner solves (same shapes); the
+            multipliers, violations and stop tests always use ``fn``.
+        on_outer: called with (w (b, D), idx (b,)) before each inner solve, e.g. to refresh
+            what ``fn_inner`` restricts itself to.
     Returns:
         :class:`ALResult`.
     """
@@ -89,6 +98,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     viol = g0.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
     last_f, last_v = f0.detach().clone(), viol.clone()
     fevals = 0
+    cs = float(settings.constraint_scale)
     if f_min is not None:  # feasible and at the lower bound of f: nothing to do
         running &= ~((viol < settings.tol) & (f0 <= f_min))
     for k in range(settings.max_outer):
@@ -102,11 +112,16 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
         opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
                                 line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
         mu_k, rho_k = mu[idx], rho[idx]
+        if on_outer is not None:
+            with torch.no_grad():
+                on_outer(w0, idx)
+        inner = fn_inner or fn
 
         def closure():
             nonlocal fevals
             opt.zero_grad()
-            f, g = fn(w, idx)
+            f, g = inner(w, idx)
+            g = g * cs
             loss = (f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)).sum()
             loss.backward()
             fevals += 1
@@ -123,7 +138,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             v = g.max(dim=1).values if P else torch.zeros_like(f)
             steps[idx] += 1
             last_f[idx], last_v[idx] = f, v
-            mu[idx] = mu_k + rho_k.unsqueeze(1) * g
+            mu[idx] = mu_k + rho_k.unsqueeze(1) * (g * cs)
             rho[idx] = (rho_k * settings.rho_factor).clamp(max=settings.rho_max)
             rel = (viol[idx] - v) / viol[idx].clamp_min(1e-300)
             done = (v < settings.tol) | (steps[idx] >= settings.max_outer)

@@ -126,7 +126,8 @@ class Player1:
     """
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
-                 smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True):
+                 smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
+                 escape_points: Optional[int] = 32):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -136,6 +137,8 @@ class Player1:
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
         self.escape_fractions = fr
         self.sparse = sparse  #: autograd graphs over the pairs that carry a gradient only (exact)
+        self.escape_points = escape_points  #: inner solves: each escape's min over this many points
+        #: (the closest to the hand at that escape, refreshed per outer step); None: all points
 
     def terms(self, state: RobotState, omega: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor]):
@@ -218,19 +221,85 @@ class Player1:
                 out.append(torch.relu(phi_d) * has)
         return torch.stack(out, dim=1)
 
+    def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int) -> Tensor:
+        """(B, E*F, k) indices of the k object points closest to the hand at each escape pose.
+
+        Restricting the escape's min to them gives a min that is never below the true one, so
+        an escape it counts as blocked is blocked (the restriction is conservative)."""
+        if delta.dim() == 2:
+            delta = delta.unsqueeze(1)
+        B, N = points.shape[:2]
+        k = min(k, N)
+        out = []
+        for e in range(delta.shape[1]):
+            for frac in self.escape_fractions:
+                moved = move_object(points, centre, frac * delta[:, e])
+                clr = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved).reshape(B, -1, N).amin(1)
+                out.append(clr.topk(k, dim=1, largest=False).indices)
+        return torch.stack(out, dim=1)
+
+    def escape_violation_restricted(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
+                                    cand: Tensor) -> Tensor:
+        """:meth:`escape_violation` with each escape's min over the points ``cand`` (B, E*F, k)
+        only: (B, E*F), never below the exact violation."""
+        if delta.dim() == 2:
+            delta = delta.unsqueeze(1)
+        smooth = self.smooth_tau if self.escape_min == "smooth" else None
+        out, i = [], 0
+        for e in range(delta.shape[1]):
+            d = delta[:, e]
+            has = (d.abs().sum(1) > 0).to(points.dtype)
+            for frac in self.escape_fractions:
+                sub = torch.gather(points, 1, cand[:, i].unsqueeze(-1).expand(-1, -1, 3))
+                moved = move_object(sub, centre, frac * d)
+                phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+                out.append(torch.relu(phi_d) * has)
+                i += 1
+        return torch.stack(out, dim=1)
+
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor] = None) -> ALResult:
         """Solve P1-dagger from omega0 (B, 6+M) against object points (B, N, 3).
 
         ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
         once (None or zeros: the Player1 baseline).
+
+        With ``escape_points`` set, the inner solves evaluate each escape's min over the
+        ``escape_points`` object points closest to the hand at that escape (chosen afresh at
+        each outer step); the violations that the multipliers and stop tests see stay exact.
         """
+        if delta is not None:  # escapes that are zero for every sample have nothing to block
+            d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
+            d3 = d3[:, d3.abs().sum(dim=(0, 2)) > 0]
+            delta = d3 if d3.shape[1] else None
+
         def fn(w, idx):
             d = None if delta is None else delta[idx]
             f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
             return f, torch.cat(list(groups.values()), dim=1)
 
-        return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0)
+        k = self.escape_points
+        if delta is None or not k or k >= points.shape[1]:
+            return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0)
+        B = omega0.shape[0]
+        n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
+        cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
+
+        def on_outer(w, idx):
+            ps = self.hand(*state.subset(idx).pose(w))
+            cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k)
+
+        def fn_inner(w, idx):
+            sub = state.subset(idx)
+            trans, rot, q = sub.pose(w)
+            ps = self.hand(trans, rot, q)
+            P = points[idx]
+            f = E.J_active(ps.contacts, ps.contact_radii, P) if self.sparse else E.J(ps.contacts, ps.contact_radii, P)
+            nominal = _collision_violation(ps, P, self.sparse)
+            esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
+            return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
+
+        return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer)
 
 
 @dataclass

@@ -42,12 +42,21 @@ class GraspSolverCfg:
     rho_factor: float = 10.0
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
+    p1_constraint_scale: float = 1.0  #: Player 1's violations enter L_rho in metres / this (1e3:
+    #: millimetres, so that rho_0 = 1 already weighs them against J). Measured on barrett
+    #: (cube_small, cylinder_can, 8 grasps each; CPU time): 1e3 with p1_min_outer=1 halves the time
+    #: per grasp (player1 0.34 -> 0.18 s, game 3.4 -> 1.8 s), but the game's cruder Player-1
+    #: answers then leave every escape open (6 objects: normalised escape 2.449, the box corner),
+    #: so the default stays 1.
+    p1_min_outer: int = 4  #: Player 1's outer steps before the relative-improvement stop applies
     p2_starts: int = 4  #: Player 2's multi-start twists. Measured on 24 Player1 grasps (barrett;
     #: cube_small, cylinder_can, mug; experiments/p2_starts.py): the median escape found was
     #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
     #: 39 / 60 / 68 / 117 / 792 ms per grasp.
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
     p1_block_candidates: int = 1  #: escapes per round Player 1 blocks (Player 2's best start only: 1)
+    p1_escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
+    #: the points closest to the hand at it (conservative; the violations stay exact); None: all
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
@@ -74,7 +83,8 @@ class GraspSolverCfg:
 
     def p1_settings(self) -> ALSettings:
         return ALSettings(tol=self.C_tol, rel_improvement=self.rel_improvement, max_outer=self.W1, rho0=self.rho0,
-                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters)
+                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters,
+                          constraint_scale=self.p1_constraint_scale, min_outer=self.p1_min_outer)
 
     def p2_settings(self) -> ALSettings:
         return ALSettings(tol=self.phi_tol, rel_improvement=self.rel_improvement, max_outer=self.W2, rho0=self.rho0,
@@ -138,7 +148,7 @@ class GraspSolver:
             raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
         self.hand = hand
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
-                               self.cfg.escape_fractions)
+                               self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property

@@ -271,3 +271,57 @@ def test_player2_candidates_are_sorted_feasible_escapes():
     for d in cand[score > 0]:  # each non-zero candidate is collision-free
         moved = move_object(pts, torch.zeros(1, 3, dtype=DT), d[None])
         assert float(E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)) >= -1e-5
+
+
+def test_restricted_escape_min_is_conservative(barrett):
+    """Player 1's inner solves take each escape's min over the closest points only: that min is
+    never below the exact one (an escape it counts as blocked is blocked), and with k = N it is
+    the exact one."""
+    from g4g_torch.objects import ObjectModel
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    s = GraspSolver(barrett, GraspSolverCfg())
+    B = 4
+    points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
+    gen = torch.Generator().manual_seed(3)
+    omega = omega0 + 0.3 * torch.randn(omega0.shape, generator=gen, dtype=DT)
+    delta = torch.randn(B, 3, 6, generator=gen, dtype=DT) * torch.tensor(EPS, dtype=DT)
+    ps = barrett(*state.pose(omega))
+    p1 = s.player1
+    exact = p1.escape_violation(ps, points, centre, delta)
+    cand = p1.escape_candidates(ps, points, centre, delta, 8)
+    assert cand.shape == (B, 3, 8)
+    assert torch.all(p1.escape_violation_restricted(ps, points, centre, delta, cand) >= exact - 1e-15)
+    full = p1.escape_candidates(ps, points, centre, delta, points.shape[1])
+    assert torch.allclose(p1.escape_violation_restricted(ps, points, centre, delta, full), exact, atol=1e-14)
+
+
+def test_al_constraint_scale_reaches_the_same_solution_in_fewer_steps():
+    """min (x - 2)^2 s.t. x <= 1e-3 (metres): the scaled AL weighs the violation in mm."""
+    def fn(w, idx):
+        return 1e-6 * (w[:, 0] - 2.0) ** 2, torch.relu(w - 1e-3)
+
+    w0 = torch.zeros(2, 1, dtype=DT)
+    plain = augmented_lagrangian(fn, w0, ALSettings(tol=1e-7, min_outer=1))
+    scaled = augmented_lagrangian(fn, w0, ALSettings(tol=1e-7, min_outer=1, constraint_scale=1e3))
+    assert float(scaled.violation.max()) < 1e-7
+    assert abs(float(scaled.omega[0, 0]) - 1e-3) < 1e-6
+    assert int(scaled.outer_steps.max()) < int(plain.outer_steps.max()) or float(plain.violation.max()) > 1e-7
+
+
+def test_al_inner_stand_in_and_outer_hook():
+    calls = []
+
+    def fn(w, idx):
+        return (w[:, 0] - 1.0) ** 2, torch.relu(w - 0.5)
+
+    def fn_inner(w, idx):  # a (here: identical) stand-in, counted
+        calls.append("inner")
+        return fn(w, idx)
+
+    res = augmented_lagrangian(fn, torch.zeros(3, 1, dtype=DT), ALSettings(tol=1e-4, min_outer=100),
+                               fn_inner=fn_inner, on_outer=lambda w, idx: calls.append(("outer", idx.numel())))
+    assert calls and calls[0] == ("outer", 3)
+    assert "inner" in calls
+    assert float(res.violation.max()) < 1e-4
+    assert torch.allclose(res.omega, torch.full((3, 1), 0.5, dtype=DT), atol=1e-3)
