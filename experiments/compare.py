@@ -80,12 +80,15 @@ def default_objects() -> str:
 
 
 def git_commit() -> str:
+    """HEAD, with ``+dirty-<sha256 of the diff>`` when the package has uncommitted changes."""
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=str(REPO), capture_output=True, text=True, timeout=10)
-        head = out.stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "g4g_torch"], cwd=str(REPO),
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return head + ("+dirty" if dirty else "") if head else "unknown"
+        run = lambda *a: subprocess.run(["git", *a], cwd=str(REPO), capture_output=True, text=True,  # noqa: E731
+                                        timeout=20).stdout
+        head = run("rev-parse", "HEAD").strip()
+        diff = run("diff", "HEAD", "--", "g4g_torch", "robots")
+        if not head:
+            return "unknown"
+        return head + (f"+dirty-{hashlib.sha256(diff.encode()).hexdigest()[:12]}" if diff.strip() else "")
     except Exception:
         return "unknown"
 
@@ -397,6 +400,52 @@ def srwp(per_obj, hand, methods, protocol):
     return {m: (wins[m] / n if n else float("nan"), sole[m] / n if n else float("nan")) for m in methods}, ties, n
 
 
+FAILURE_KINDS = {
+    "dro": ("unstable", "displaced>2cm"),
+    "strict": ("unstable", "penetration>5mm", "displaced>2cm", "rotated>15deg"),
+}
+
+
+def failure_kind(r, protocol: str) -> str:
+    """The first failed criterion of a failed grasp, in the order of FAILURE_KINDS (or "" on success)."""
+    if int(r[f"success_{protocol}"]):
+        return ""
+    d = _f(r, "displacement_dro_m" if protocol == "dro" else "displacement_strict_m")
+    if not math.isfinite(d):
+        return "unstable"
+    if protocol == "strict":
+        if _f(r, "penetration_m") > 0.005:
+            return "penetration>5mm"
+        if d > 0.02:
+            return "displaced>2cm"
+        return "rotated>15deg"
+    return "displaced>2cm"
+
+
+def failure_kinds(rows, hands, methods):
+    """Per (hand, method, protocol): the failures by first failed criterion, and how many of the
+    failures (and of the successes) the closing fingers had already moved more than 2 cm."""
+    out = []
+    for h in hands:
+        for m in methods:
+            rr = [r for r in rows if r["hand"] == h and r["method"] == m]
+            if not rr:
+                continue
+            for p in PROTOCOLS:
+                fails = [r for r in rr if not int(r[f"success_{p}"])]
+                succ = [r for r in rr if int(r[f"success_{p}"])]
+                kinds = Counter(failure_kind(r, p) for r in fails)
+                row = {"hand": h, "method": m, "protocol": p, "grasps": len(rr), "failures": len(fails)}
+                for k in FAILURE_KINDS["strict"]:
+                    row[k] = kinds.get(k, 0)
+                moved = lambda sel: float(np.mean([_f(r, "grasp_displacement_m") > 0.02 for r in sel])) if sel \
+                    else float("nan")  # noqa: E731
+                row["failures_moved>2cm_in_grasp_phase"] = moved(fails)
+                row["successes_moved>2cm_in_grasp_phase"] = moved(succ)
+                out.append(row)
+    return out
+
+
 def build_report(out: Path, hands, methods, objects, meta: dict, log=print, tensorboard=True):
     """Tables, summary, plots and the TensorBoard run from the parts in ``out``."""
     rows, missing = collect(out, hands, methods, [o[0] for o in objects])
@@ -481,6 +530,10 @@ def build_report(out: Path, hands, methods, objects, meta: dict, log=print, tens
                                     "penetration_median_mm": 1e3 * float(np.median([_f(r, "penetration_m") for r in sel]))})
     atomic_write_text(out / "by_status.csv", csv_text(status_rows, list(status_rows[0])))
 
+    fail_rows = failure_kinds(rows, hands, methods)
+    if fail_rows:
+        atomic_write_text(out / "failure_kinds.csv", csv_text(fail_rows, list(fail_rows[0])))
+
     n_obj = len({r["object"] for r in rows})
     gpo = Counter(len(v) for v in groups.values()).most_common(1)[0][0]
     summary = {
@@ -495,6 +548,7 @@ def build_report(out: Path, hands, methods, objects, meta: dict, log=print, tens
         "complete": not missing, "units_done": len(groups), "units_missing": len(missing),
         "objects_complete": len(complete_objs),
         **meta,
+        "commits": sorted({r["commit"] for r in rows}),  # the code every row was made with
     }
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, default=_json_default) + "\n")
     plots(out, rows, per_obj, hands, methods, summary, status_rows)
@@ -757,6 +811,8 @@ def main(argv=None) -> int:
     ap = make_parser()
     ap.add_argument("--hands", default="barrett,allegro,shadow,leap")
     ap.add_argument("--methods", default="game,player1")
+    ap.add_argument("--order", default="object", choices=("object", "hand"),
+                    help="work order: object by object (every hand), or hand by hand (in --hands order)")
     args = ap.parse_args(argv)
     hands = [h for h in args.hands.split(",") if h]
     methods = [m for m in args.methods.split(",") if m]
@@ -782,16 +838,18 @@ def main(argv=None) -> int:
     if not args.report_only:
         check_config(out, cfg, args.overwrite)
         units, skipped = [], 0
-        for oid, source, rel, split in objects:  # object-major: a partial run covers a prefix of objects
-            for h in hands:
-                for m in methods:
-                    if part_path(out, h, m, oid).is_file():
-                        skipped += 1
-                        continue
-                    units.append({"hand": h, "method": m, "object": oid, "source": source, "split": split,
-                                  "scale": args.scale, "grasps": grasps, "batch": batch, "seed": args.seed,
-                                  "solver": solver_kw, "sim": sim_kw, "out": str(out), "commit": commit,
-                                  "save_grasps": not args.no_save_grasps})
+        if args.order == "object":  # a partial run covers a prefix of the objects for every hand
+            keys = [(o, h, m) for o in objects for h in hands for m in methods]
+        else:  # hand by hand: a partial run has whole hands (and one partial hand)
+            keys = [(o, h, m) for h in hands for o in objects for m in methods]
+        for (oid, source, rel, split), h, m in keys:
+            if part_path(out, h, m, oid).is_file():
+                skipped += 1
+                continue
+            units.append({"hand": h, "method": m, "object": oid, "source": source, "split": split,
+                          "scale": args.scale, "grasps": grasps, "batch": batch, "seed": args.seed,
+                          "solver": solver_kw, "sim": sim_kw, "out": str(out), "commit": commit,
+                          "save_grasps": not args.no_save_grasps})
         log(f"compare: {len(objects)} objects x {len(hands)} hands x {len(methods)} methods, {grasps} grasps each; "
             f"{skipped} units done before, {len(units)} to run on {args.workers} workers; commit {commit}")
         t0 = time.perf_counter()

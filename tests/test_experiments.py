@@ -95,6 +95,12 @@ def test_compare_quick_outputs(compare_run):
     for r in rows:
         if int(r["success_strict"]):
             assert float(r["penetration_m"]) <= 0.005
+    fk = read_csv(out / "failure_kinds.csv")
+    kinds = ("unstable", "penetration>5mm", "displaced>2cm", "rotated>15deg")
+    for r in fk:
+        assert sum(int(r[k]) for k in kinds) == int(r["failures"])
+        fails = [x for x in rows if x["method"] == r["method"] and not int(x[f"success_{r['protocol']}"])]
+        assert int(r["failures"]) == len(fails)
     st = read_csv(out / "by_status.csv")
     assert sum(int(r["n"]) for r in st if r["method"] == "game") == 4
     # the grasp files named in the rows exist and hold the rows' grasps
