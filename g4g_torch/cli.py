@@ -195,20 +195,26 @@ def cmd_bench(args) -> int:
     threads = _set_threads(args.threads)
     cfg = _solver_cfg(args)
     solver = GraspSolver(args.robot, cfg)
-    total_s, total_n = 0.0, 0
+    import time
+
+    total_s, total_cpu, total_n = 0.0, 0.0, 0
     per_object = {}
     # warm-up: the first solve pays one-off import and allocation costs
     solver.solve(load_object(args.objects.split(",")[0]), num_grasps=1, seed=999)
     for name in args.objects.split(","):
         obj = load_object(name)
+        c0 = time.process_time()
         res = solver.solve(obj, num_grasps=args.batch, seed=args.seed)
+        cpu = time.process_time() - c0
         total_s += res.seconds
+        total_cpu += cpu
         total_n += res.num
-        per_object[name] = {"seconds": res.seconds, "status_counts": res.status_counts()}
+        per_object[name] = {"seconds": res.seconds, "cpu_seconds": cpu, "status_counts": res.status_counts()}
         logger.info("%s: %.2f s for %d grasps", name, res.seconds, res.num)
     out = {"robot": solver.hand.name, "method": cfg.method, "batch": args.batch, "threads": threads,
            "objects": per_object, "grasps": total_n, "seconds": total_s,
            "grasps_per_second": total_n / total_s, "seconds_per_grasp": total_s / total_n,
+           "cpu_seconds_per_grasp": total_cpu / total_n,
            "device": str(solver.device), "dtype": cfg.dtype}
     _emit(out, args.json, f"{out['robot']} ({cfg.method}, batch {args.batch}, {threads} threads): "
                           f"{out['seconds_per_grasp']:.3f} s per grasp, {out['grasps_per_second']:.2f} grasps/s")

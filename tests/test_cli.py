@@ -125,9 +125,10 @@ def test_grasp_bad_object_is_a_clear_error():
 def test_bench_json():
     r = g4g("bench", "--robot", "barrett", "--batch", "2", "--objects", "cube_small", *FAST, "--json")
     doc = json.loads(r.stdout)
-    for k in ("grasps_per_second", "seconds_per_grasp", "batch", "threads"):
+    for k in ("grasps_per_second", "seconds_per_grasp", "cpu_seconds_per_grasp", "batch", "threads"):
         assert k in doc
     assert doc["batch"] == 2 and doc["threads"] == 1
+    assert 0 < doc["cpu_seconds_per_grasp"]
 
 
 def test_grasp_cuda_without_cuda_is_a_clear_error():
