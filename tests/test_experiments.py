@@ -127,7 +127,7 @@ def test_compare_resume_skips_done_units(compare_run, mesh_folder):
     assert all(after[p] == before[p] for p in before if p not in parts), "a finished unit was redone"
     assert not list((out / "parts").rglob(".*.tmp*")), "temporary files left behind"
     assert "2 units done before, 2 to run on 2 workers" in (out / "run.log").read_text()
-    skip = {"solve_seconds_per_grasp", "sim_seconds_per_grasp"}
+    skip = {"solve_seconds_per_grasp", "sim_seconds_per_grasp", "commit"}  # others commit meanwhile
     for p in parts:  # same seeds -> the same grasps and outcomes
         for a, b in zip(old[p], read_csv(p)):
             assert {k: v for k, v in a.items() if k not in skip} == {k: v for k, v in b.items() if k not in skip}
