@@ -400,10 +400,10 @@ def srwp(per_obj, hand, methods, protocol):
     return {m: (wins[m] / n if n else float("nan"), sole[m] / n if n else float("nan")) for m in methods}, ties, n
 
 
-FAILURE_KINDS = {
-    "dro": ("unstable", "displaced>2cm"),
-    "strict": ("unstable", "penetration>5mm", "displaced>2cm", "rotated>15deg"),
-}
+#: failure kinds, in the order they are tested: a state gone non-finite; (strict) penetration at
+#: the grasp pose; the object pushed away as if free (> 20 cm: a free object moves 25 cm in the
+#: first 1 s push at 0.5 m/s^2); slipped (2-20 cm); (strict) rotated more than 15 deg only
+FAILURE_KINDS = ("unstable", "penetration>5mm", "not_held>20cm", "slipped_2-20cm", "rotated>15deg")
 
 
 def failure_kind(r, protocol: str) -> str:
@@ -413,13 +413,13 @@ def failure_kind(r, protocol: str) -> str:
     d = _f(r, "displacement_dro_m" if protocol == "dro" else "displacement_strict_m")
     if not math.isfinite(d):
         return "unstable"
-    if protocol == "strict":
-        if _f(r, "penetration_m") > 0.005:
-            return "penetration>5mm"
-        if d > 0.02:
-            return "displaced>2cm"
-        return "rotated>15deg"
-    return "displaced>2cm"
+    if protocol == "strict" and _f(r, "penetration_m") > 0.005:
+        return "penetration>5mm"
+    if d > 0.2:
+        return "not_held>20cm"
+    if d > 0.02:
+        return "slipped_2-20cm"
+    return "rotated>15deg"
 
 
 def failure_kinds(rows, hands, methods):
@@ -436,7 +436,7 @@ def failure_kinds(rows, hands, methods):
                 succ = [r for r in rr if int(r[f"success_{p}"])]
                 kinds = Counter(failure_kind(r, p) for r in fails)
                 row = {"hand": h, "method": m, "protocol": p, "grasps": len(rr), "failures": len(fails)}
-                for k in FAILURE_KINDS["strict"]:
+                for k in FAILURE_KINDS:
                     row[k] = kinds.get(k, 0)
                 moved = lambda sel: float(np.mean([_f(r, "grasp_displacement_m") > 0.02 for r in sel])) if sel \
                     else float("nan")  # noqa: E731

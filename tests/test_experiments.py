@@ -96,7 +96,7 @@ def test_compare_quick_outputs(compare_run):
         if int(r["success_strict"]):
             assert float(r["penetration_m"]) <= 0.005
     fk = read_csv(out / "failure_kinds.csv")
-    kinds = ("unstable", "penetration>5mm", "displaced>2cm", "rotated>15deg")
+    kinds = C.FAILURE_KINDS
     for r in fk:
         assert sum(int(r[k]) for k in kinds) == int(r["failures"])
         fails = [x for x in rows if x["method"] == r["method"] and not int(x[f"success_{r['protocol']}"])]
