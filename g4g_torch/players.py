@@ -127,7 +127,7 @@ class Player1:
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
                  smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
-                 escape_points: Optional[int] = 32):
+                 escape_points: Optional[int] = 32, escape_margin: float = 0.0):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -137,6 +137,11 @@ class Player1:
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
         self.escape_fractions = fr
         self.sparse = sparse  #: autograd graphs over the pairs that carry a gradient only (exact)
+        self.escape_margin = float(escape_margin)  #: a block must penetrate the moved object by
+        #: this much (m): phi(x_R, exp(delta)) <= -margin. Player 2 counts a twist as
+        #: collision-free up to its tolerance phi_tol of penetration, and Player 1 stops within
+        #: C_tol of its constraint, so with margin 0 a block can end inside that band and Player 2
+        #: finds the same escape again (a stall)
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
         #: (the closest to the hand at that escape, refreshed per outer step); None: all points
 
@@ -218,7 +223,7 @@ class Player1:
                         v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
                                   torch.gather(moved, 1, sub.unsqueeze(-1).expand(-1, -1, 3)))
                     phi_d = E._min_pairs(v, smooth)
-                out.append(torch.relu(phi_d) * has)
+                out.append(torch.relu(phi_d + self.escape_margin) * has)
         return torch.stack(out, dim=1)
 
     def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int) -> Tensor:
@@ -253,7 +258,7 @@ class Player1:
                 sub = torch.gather(points, 1, cand[:, i].unsqueeze(-1).expand(-1, -1, 3))
                 moved = move_object(sub, centre, frac * d)
                 phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
-                out.append(torch.relu(phi_d) * has)
+                out.append(torch.relu(phi_d + self.escape_margin) * has)
                 i += 1
         return torch.stack(out, dim=1)
 

@@ -57,6 +57,7 @@ class GraspSolverCfg:
     p1_block_candidates: int = 1  #: escapes per round Player 1 blocks (Player 2's best start only: 1)
     p1_escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
     #: the points closest to the hand at it (conservative; the violations stay exact); None: all
+    p1_escape_margin: float = 0.0  #: Player 1's blocks penetrate the moved object by at least this (m)
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
@@ -148,7 +149,8 @@ class GraspSolver:
             raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
         self.hand = hand
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
-                               self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points)
+                               self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
+                               escape_margin=self.cfg.p1_escape_margin)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property

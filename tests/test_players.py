@@ -325,3 +325,18 @@ def test_al_inner_stand_in_and_outer_hook():
     assert "inner" in calls
     assert float(res.violation.max()) < 1e-4
     assert torch.allclose(res.omega, torch.full((3, 1), 0.5, dtype=DT), atol=1e-3)
+
+
+def test_player1_escape_margin_asks_for_penetration_beyond_player2s_tolerance(barrett):
+    """A block that penetrates the moved object by less than the margin is not a block."""
+    p1 = Player1(barrett)
+    ps = barrett(torch.zeros(1, 3, dtype=DT), torch.eye(3, dtype=DT)[None], barrett.q_init[None])
+    c = ps.spheres[0, 0]
+    n = torch.tensor([1.0, 0, 0], dtype=DT)
+    pts = (c + (ps.sphere_radii[0] + 1e-3) * n)[None, None]  # 1 mm outside sphere 0
+    centre = pts[0].mean(0, keepdim=True)
+    toward = torch.zeros(1, 6, dtype=DT)
+    toward[0, 3:] = -(1e-3 + 5e-5) * n  # moved 50 um into the sphere
+    assert float(p1.escape_violation(ps, pts, centre, toward)) == 0.0
+    p1.escape_margin = 1e-4
+    assert abs(float(p1.escape_violation(ps, pts, centre, toward)) - 5e-5) < 1e-9
