@@ -57,7 +57,11 @@ class GraspSolverCfg:
     p1_block_candidates: int = 1  #: escapes per round Player 1 blocks (Player 2's best start only: 1)
     p1_escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
     #: the points closest to the hand at it (conservative; the violations stay exact); None: all
-    p1_escape_margin: float = 0.0  #: Player 1's blocks penetrate the moved object by at least this (m)
+    p1_escape_margin: float = 1e-4  #: Player 1's blocks penetrate the moved object by at least this (m),
+    #: beyond Player 2's tolerance phi_tol (the paper: 0). Measured (experiments/game_report.py, 6
+    #: objects x 3 grasps per hand, 32-start certificate): stalls 12 -> 3 of 18 on barrett, and the
+    #: median escape |delta / eps| 2.437 -> 2.324 (barrett), 2.256 -> 2.182 (allegro), 2.362 -> 2.338
+    #: (shadow), 2.449 -> 2.307 (leap)
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
