@@ -547,6 +547,8 @@ def build_report(out: Path, hands, methods, objects, meta: dict, log=print, tens
                        for m in methods} for h in hands},
         "complete": not missing, "units_done": len(groups), "units_missing": len(missing),
         "objects_complete": len(complete_objs),
+        "objects_per_hand": {h: {m: len({r["object"] for r in rows if r["hand"] == h and r["method"] == m})
+                                 for m in methods} for h in hands},
         **meta,
         "commits": sorted({r["commit"] for r in rows}),  # the code every row was made with
     }
