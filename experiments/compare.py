@@ -79,6 +79,19 @@ def default_objects() -> str:
     return str(base / "objects" / "cmap")
 
 
+def run_logger(out: Path):
+    """(log(msg), file handle): timestamped lines to stderr and to ``out/run.log``."""
+    fh = open(out / "run.log", "a")
+
+    def log(msg):
+        line = f"{time.strftime('%H:%M:%S')} {msg}"
+        print(line, file=sys.stderr, flush=True)
+        fh.write(line + "\n")
+        fh.flush()
+
+    return log, fh
+
+
 def git_commit() -> str:
     """HEAD, with ``+dirty-<sha256 of the diff>`` when the package has uncommitted changes."""
     try:
@@ -824,13 +837,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     objects, solver_kw, sim_kw, grasps, batch, cfg = setup(args)
-    log_fh = open(out / "run.log", "a")
-
-    def log(msg):
-        line = f"{time.strftime('%H:%M:%S')} {msg}"
-        print(line, file=sys.stderr, flush=True)
-        log_fh.write(line + "\n")
-        log_fh.flush()
+    log, _ = run_logger(out)
 
     commit = git_commit()
     meta = {"commit": commit, "seed": args.seed, "points": solver_kw["num_points"], "batch": batch,

@@ -207,13 +207,7 @@ def main(argv=None) -> int:
     objects, solver_kw, sim_kw, grasps, batch, cfg = C.setup(
         args, {"protocol": args.protocol, "forces": forces, "frictions": frictions,
                "grasps_from": str(args.grasps_from or "")})
-    log_fh = open(out / "run.log", "a")
-
-    def log(msg):
-        line = f"{time.strftime('%H:%M:%S')} {msg}"
-        print(line, file=sys.stderr, flush=True)
-        log_fh.write(line + "\n")
-        log_fh.flush()
+    log, _ = C.run_logger(out)
 
     commit = C.git_commit()
     meta = {"commit": commit, "protocol": args.protocol, "forces": forces, "frictions": frictions,

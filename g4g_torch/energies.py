@@ -242,6 +242,7 @@ def psi_active(
     ellipsoid_radii: TensorLike,
     points: Tensor,
     select,
+    dense: Optional[Tensor] = None,
 ) -> Tensor:
     """:func:`psi` with a gradient only where it can matter.
 
@@ -251,7 +252,8 @@ def psi_active(
     :func:`select_min` under the hard min), the loss and its gradient equal those of
     :func:`psi`, at the cost of one evaluation without a graph.
 
-    Args: as in :func:`psi`, plus ``select``.
+    Args: as in :func:`psi`, plus ``select``, and ``dense``: the values of :func:`psi` at these
+        inputs when the caller has them already (no graph needed).
 
     Returns:
         (B, K*N + L*N), laid out as :func:`psi`.
@@ -260,8 +262,9 @@ def psi_active(
     points = _batched_points(points, B)
     N = points.shape[1]
     with torch.no_grad():
-        dense = psi(None if centres is None else centres.detach(), sphere_radii,
-                    None if foci is None else foci.detach(), ellipsoid_radii, points.detach())
+        if dense is None:
+            dense = psi(None if centres is None else centres.detach(), sphere_radii,
+                        None if foci is None else foci.detach(), ellipsoid_radii, points.detach())
         mask = select(dense)
     b, p = mask.nonzero(as_tuple=True)
     if b.numel() == 0:

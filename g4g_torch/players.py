@@ -164,24 +164,12 @@ class Player1:
         f = E.J_active(ps.contacts, ps.contact_radii, points)
         with torch.no_grad():
             dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
-        nominal = torch.relu(-self._at(ps, points, dense, dense < 0))
+        nominal = torch.relu(-E.psi_active(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points,
+                                           E.select_penetrating, dense=dense))
         groups = {"nominal": nominal, "self": _self_violation(self.hand, ps)}
         if delta is not None:
             groups["escape"] = self.escape_violation(ps, points, centre, delta, dense)
         return f, groups
-
-    @staticmethod
-    def _at(ps: PointSet, points: Tensor, dense: Tensor, mask: Tensor, fill: Optional[Tensor] = None) -> Tensor:
-        """``fill`` (default ``dense``, no gradient) with the pairs in ``mask`` (B, P) re-evaluated
-        against ``points`` with autograd."""
-        base = dense if fill is None else fill
-        b, p = mask.nonzero(as_tuple=True)
-        if b.numel() == 0:
-            return base
-        N = points.shape[1]
-        vals = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points, b,
-                         torch.div(p, N, rounding_mode="floor"), p % N)
-        return base.index_put((b, p), vals)
 
     def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
                          dense: Optional[Tensor] = None) -> Tensor:
@@ -384,15 +372,10 @@ class Player2:
             B, N = points.shape[:2]
             clearance = clearance.reshape(B, -1, N).min(dim=1).values  # (B, N)
             keep = clearance <= self.reach(points, centre).unsqueeze(1) + 1e-4
-            n_keep = keep.sum(1)
-            n_max = max(1, int(n_keep.max()))
-            if n_max >= N:
+            keep.scatter_(1, clearance.argmin(dim=1, keepdim=True), True)  # never an empty row
+            order = _gather_rows(keep)
+            if order is None:
                 return points
-            # kept points first (stable), then pad with the closest point
-            order = torch.argsort((~keep).to(torch.int8), dim=1, stable=True)[:, :n_max]
-            closest = clearance.argmin(dim=1, keepdim=True).expand(-1, n_max)
-            pos = torch.arange(n_max, device=points.device).unsqueeze(0)
-            order = torch.where(pos < n_keep.unsqueeze(1), order, closest)
             return torch.gather(points, 1, order.unsqueeze(-1).expand(-1, -1, 3))
 
     def solve(self, hand: HandModel, ps: PointSet, points: Tensor, centre: Tensor,
