@@ -67,6 +67,9 @@ contacts:
   - {frame: mf_tip, offset: [0.004, 0, 0], radius: 0.014}
   - {frame: rf_tip, offset: [0.004, 0, 0], radius: 0.014}
   - {frame: th_tip, offset: [0.004, 0, 0], radius: 0.014}
+  # palm touch point (as the official code's palm/finger-base touch points): 5 mm inside the palm
+  # face, r' reaches 3 mm beyond it, so J also pulls the palm onto the object (a power grasp)
+  - {frame: palm, offset: [0.0109, 0, -0.0475], radius: 0.008}
 
 self_collision:
   exclude:

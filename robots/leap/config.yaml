@@ -71,6 +71,9 @@ contacts:
   - {frame: mf_tip, offset: [-0.004, 0, 0], radius: 0.0185}
   - {frame: rf_tip, offset: [-0.004, 0, 0], radius: 0.0185}
   - {frame: th_tip, offset: [-0.004, 0, 0], radius: 0.0185}
+  # palm touch point (as the official code's palm/finger-base touch points): 5 mm inside the palm
+  # face, r' reaches 3 mm beyond it, so J also pulls the palm onto the object (a power grasp)
+  - {frame: palm, offset: [-0.035, -0.037, -0.034], radius: 0.008}
 
 self_collision:
   exclude:
