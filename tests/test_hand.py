@@ -152,3 +152,28 @@ def test_grasp_energy_is_a_differentiable_loss():
     assert torch.autograd.gradcheck(lambda t, r, qq: loss(t, r, qq, pts)["total"], inputs, eps=1e-6, atol=1e-5)
     loss = loss.to(torch.float32)
     assert loss.hand.dtype == torch.float32
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_DOF))
+def test_palm_touch_point_reaches_3mm_beyond_the_palm(name):
+    """Every shipped hand has a touch point on its palm frame whose contact radius r' reaches
+    2 to 4 mm beyond the palm's own primitives along the approach axis: J can then be met
+    without penetrating (a touch point buried in the palm would demand penetration)."""
+    from g4g_torch import energies as E
+
+    hand = HandModel.from_name(name, dtype=torch.float64)
+    pal = hand.config.palm
+    idx = [i for i, c in enumerate(hand.config.contacts) if c.frame == pal.frame]
+    assert idx, f"{name}: no contact point on the palm frame {pal.frame!r}"
+    q = hand.q_init.reshape(1, -1)
+    ps = hand(torch.zeros(1, 3, dtype=torch.float64), torch.eye(3, dtype=torch.float64).unsqueeze(0), q)
+    R, _ = hand.palm_pose(q)
+    a = R[0] @ torch.tensor(pal.approach_vector(), dtype=torch.float64)
+    s = torch.linspace(-0.01, 0.02, 3001, dtype=torch.float64)
+    for i in idx:
+        probe = (ps.contacts[0, i] + s[:, None] * a).unsqueeze(0)
+        psi = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, probe)
+        inside = psi.reshape(-1, s.numel()).amin(0) < 0
+        assert bool(inside[s.numel() // 3]), f"{name}: contact {i} is not inside the palm"
+        reach = float(hand.contact_radii[i]) - float(s[inside].max())
+        assert 0.002 <= reach <= 0.004, f"{name}: contact {i} reaches {1000 * reach:.1f} mm beyond the palm"

@@ -38,7 +38,7 @@ contacts:                     # in the fingertip pads (inner side of the distal 
   - {frame: finger_3_tip, offset: [0.004328, -0.001125, 0], radius: 0.0115}
   # palm touch point (as the official code's palm/finger-base touch points): 5 mm inside the palm
   # face, r' reaches 3 mm beyond it, so J also pulls the palm onto the object (a power grasp)
-  - {frame: base_link, offset: [0, 0, 0.074], radius: 0.008}
+  - {frame: base_link, offset: [0, 0, 0.0777], radius: 0.008}
 palm:
   frame: base_link
   offset: [0, 0, 0.079]         # centre of the palm face

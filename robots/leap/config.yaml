@@ -73,7 +73,7 @@ contacts:
   - {frame: th_tip, offset: [-0.004, 0, 0], radius: 0.0185}
   # palm touch point (as the official code's palm/finger-base touch points): 5 mm inside the palm
   # face, r' reaches 3 mm beyond it, so J also pulls the palm onto the object (a power grasp)
-  - {frame: palm, offset: [-0.035, -0.037, -0.034], radius: 0.008}
+  - {frame: palm, offset: [-0.035, -0.037, -0.0304], radius: 0.008}
 
 self_collision:
   exclude:

@@ -60,7 +60,7 @@ contacts:                     # in the distal pads, near the capsule ends (pad s
   - {frame: rh_thtip, offset: [0, -0.003, -0.003], radius: 0.011}
   # palm touch point (as the official code's palm/finger-base touch points): 5 mm inside the palm
   # face, r' reaches 3 mm beyond it, so J also pulls the palm onto the object (a power grasp)
-  - {frame: rh_palm, offset: [0.011, -0.011, 0.05], radius: 0.008}
+  - {frame: rh_palm, offset: [0.011, -0.0089, 0.05], radius: 0.008}
 self_collision:
   exclude:
     - [rh_ffknuckle, rh_mfknuckle]
