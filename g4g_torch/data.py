@@ -96,7 +96,7 @@ class GraspDataset(Dataset):
             cols["row"].append(np.arange(B, dtype=np.int64))
             self._meta.append({k: d[k] for k in ("object_id", "object_path", "object_relpath", "object_scale",
                                                  "object_surface_samples", "object_surface_seed", "points_seed",
-                                                 "num_points") if k in d})
+                                                 "num_points", "num_interior_points") if k in d})
             self._meta[-1]["B"] = B
             self._meta[-1]["has_points"] = bool(d["store_points"]) if "store_points" in d else False
         data = {k: np.concatenate(v) for k, v in cols.items()}
@@ -142,7 +142,8 @@ class GraspDataset(Dataset):
         else:
             obj = self._object(meta)
             g = torch.Generator().manual_seed(int(meta["points_seed"]))
-            pts = obj.sample_points(int(meta["num_points"]), generator=g, batch=int(meta["B"]))
+            n_int = int(meta.get("num_interior_points", 0))
+            pts = obj.sample_cloud(int(meta["num_points"]) - n_int, n_int, generator=g, batch=int(meta["B"]))
         pts = pts.to(self.dtype)
         self._cache[file_index] = pts
         while len(self._cache) > self._cache_size:

@@ -32,6 +32,7 @@ object_scale, object_pose
 object_surface_samples,    the object's surface sampling (count, seed), from which the clouds
 object_surface_seed        are drawn
 points_seed, num_points    the point-cloud seed of the chunk (= its solver seed) and N
+num_interior_points        how many of the N are interior points (drawn after the surface ones)
 chunk_index, num_chunks    this chunk, and the object's number of chunks
 grasp_index (B,)           index of each grasp among the object's grasps
 qpos (B, 7+M)              the grasp
@@ -574,6 +575,7 @@ def _chunk_arrays(job: _Job, hand, spec: ObjectSpec, obj, unit: WorkUnit, res, c
         "object_surface_seed": np.array(int(obj.surface_seed)),
         "points_seed": np.array(int(unit.seed), dtype=np.int64),
         "num_points": np.array(int(res.object_points.shape[1])),
+        "num_interior_points": np.array(int(job.cfg.solver.get("interior_points", 0))),
         "chunk_index": np.array(unit.chunk), "num_chunks": np.array(job.n_chunks),
         "grasp_index": np.arange(unit.start, unit.start + B, dtype=np.int64),
         "qpos": qpos,

@@ -54,6 +54,7 @@ def save_grasps(path, result, hand, obj, cfg, escape: Optional[np.ndarray] = Non
         "object_surface_seed": np.array(int(obj.surface_seed)),
         "points_seed": np.array(int(result.points_seed)),
         "num_points": np.array(int(result.object_points.shape[1])),
+        "num_interior_points": np.array(int(getattr(cfg, "interior_points", 0))),
         "method": np.array(cfg.method),
         "config_json": np.array(json.dumps(asdict(cfg), sort_keys=True)),
         "qpos": result.qpos.numpy().astype(np.float64),
@@ -92,8 +93,8 @@ def load_scene(path, dtype=None):
     """Rebuild the scene of a grasp file: (data, hand, object, clouds (B, N, 3)).
 
     The robot is a shipped name, else the config path it was made with; the object is a
-    built-in name, or its mesh path and scale; the clouds are redrawn from the point-cloud seed
-    exactly as the solver drew them.
+    built-in name, or its mesh path and scale; the clouds (surface points, then any interior
+    points) are redrawn from the point-cloud seed exactly as the solver drew them.
     """
     import torch
 
@@ -112,5 +113,6 @@ def load_scene(path, dtype=None):
                       surface_seed=int(data["object_surface_seed"]))
     B = data["qpos"].shape[0]
     gen = torch.Generator().manual_seed(int(data["points_seed"]))
-    clouds = obj.sample_points(int(data["num_points"]), generator=gen, batch=B, dtype=dtype)
+    n_int = int(data.get("num_interior_points", 0))
+    clouds = obj.sample_cloud(int(data["num_points"]) - n_int, n_int, generator=gen, batch=B, dtype=dtype)
     return data, hand, obj, clouds

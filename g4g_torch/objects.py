@@ -493,6 +493,69 @@ class ObjectModel:
             return pts, nrm
         return pts
 
+    INTERIOR_DEPTHS = (0.004, 0.008, 0.012, 0.016)  #: depths (m) of the interior shells
+    INTERIOR_SOURCES = 8192  #: surface samples the shells are made from
+
+    def interior_points(self) -> torch.Tensor:
+        """(P, 3) points inside the object: the first :attr:`INTERIOR_SOURCES` surface samples
+        moved inwards along their normals by each of :attr:`INTERIOR_DEPTHS`, kept where they are at least 0.9 x that depth from
+        every surface sample (so the shell did not cross a thin part) and behind the surface by a
+        majority of their 8 nearest samples' outward normals (robust to meshes that are not
+        watertight or have a few flipped faces).
+
+        A surface point cloud has no inside: a finger that slips through a gap between its
+        points can rest inside the object with every point clear of it. These points make the
+        object solid for the non-penetration terms. Cached; empty (0, 3) for objects too thin
+        for the shallowest shell.
+        """
+        if getattr(self, "_interior", None) is None:
+            from scipy.spatial import cKDTree
+
+            pts = self.surface_points.double().cpu().numpy()
+            nrm = self.surface_normals.double().cpu().numpy()
+            tree = cKDTree(pts)
+            keep = []
+            m = min(len(pts), self.INTERIOR_SOURCES)  # the samples are in random order already
+            for d in self.INTERIOR_DEPTHS:
+                c = pts[:m] - d * nrm[:m]
+                dist, _ = tree.query(c)
+                c = c[dist >= 0.9 * d]
+                if len(c) == 0:
+                    continue
+                _, nb = tree.query(c, k=8)
+                inside = (np.einsum("pkj,pkj->pk", c[:, None, :] - pts[nb], nrm[nb]) < 0).mean(1) > 0.5
+                keep.append(c[inside])
+            arr = np.concatenate(keep) if keep else np.zeros((0, 3))
+            self._interior = torch.as_tensor(arr, dtype=torch.float32)
+        return self._interior.to(device=self.surface_points.device)
+
+    def sample_cloud(self, n: int, n_interior: int = 0, generator: torch.Generator | None = None,
+                     batch: int | None = None, device=None, dtype: torch.dtype = torch.float32) -> torch.Tensor:
+        """:meth:`sample_points` (``n`` surface points, drawn first from ``generator``), followed
+        by ``n_interior`` of :meth:`interior_points` drawn from the same generator (with
+        replacement when the pool is smaller). Returns ``(n + n_interior, 3)`` or
+        ``(batch, n + n_interior, 3)``; with ``n_interior = 0`` exactly :meth:`sample_points`.
+        """
+        pts = self.sample_points(n, generator=generator, batch=batch, device=device, dtype=dtype)
+        if not n_interior:
+            return pts
+        if isinstance(n_interior, bool) or not isinstance(n_interior, (int, np.integer)) or n_interior < 0:
+            raise ObjectError(f"{self._label}: n_interior must be an int >= 0, got {n_interior!r}")
+        pool = self.interior_points()
+        if pool.shape[0] == 0:
+            raise ObjectError(f"{self._label}: no interior points (the object is thinner than "
+                              f"{2 * self.INTERIOR_DEPTHS[0] * 1000:g} mm everywhere); use n_interior=0")
+        rows = 1 if batch is None else int(batch)
+        P = pool.shape[0]
+        idx = []
+        for _ in range(rows):
+            if P >= n_interior:
+                idx.append(torch.randperm(P, generator=generator)[: int(n_interior)])
+            else:
+                idx.append(torch.randint(0, P, (int(n_interior),), generator=generator))
+        inner = pool[torch.stack(idx).to(pool.device)].to(device=pts.device, dtype=dtype)
+        return torch.cat([pts, inner[0] if batch is None else inner], dim=-2)
+
     # ---------------------------------------------------------------------- PCA
 
     def pca_frame(self, points=None) -> tuple[torch.Tensor, torch.Tensor]:

@@ -127,7 +127,8 @@ class Player1:
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
                  smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
-                 escape_points: Optional[int] = 32, escape_margin: float = 0.0):
+                 escape_points: Optional[int] = 32, escape_margin: float = 0.0,
+                 surface_points: Optional[int] = None):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -142,8 +143,13 @@ class Player1:
         #: collision-free up to its tolerance phi_tol of penetration, and Player 1 stops within
         #: C_tol of its constraint, so with margin 0 a block can end inside that band and Player 2
         #: finds the same escape again (a stall)
+        self.surface_points = surface_points  #: J over the first this many object points (the
+        #: surface cloud; the rest are interior points); None: all
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
         #: (the closest to the hand at that escape, refreshed per outer step); None: all points
+
+    def _surface(self, points: Tensor) -> Tensor:
+        return points if self.surface_points is None else points[:, : self.surface_points]
 
     def terms(self, state: RobotState, omega: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor]):
@@ -156,12 +162,12 @@ class Player1:
         trans, rot, q = state.pose(omega)
         ps = self.hand(trans, rot, q)
         if not self.sparse:
-            f = E.J(ps.contacts, ps.contact_radii, points)
+            f = E.J(ps.contacts, ps.contact_radii, self._surface(points))
             groups = {"nominal": _collision_violation(ps, points, False), "self": _self_violation(self.hand, ps)}
             if delta is not None:
                 groups["escape"] = self.escape_violation(ps, points, centre, delta)
             return f, groups
-        f = E.J_active(ps.contacts, ps.contact_radii, points)
+        f = E.J_active(ps.contacts, ps.contact_radii, self._surface(points))
         with torch.no_grad():
             dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
         nominal = torch.relu(-E.psi_active(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points,
@@ -287,7 +293,8 @@ class Player1:
             trans, rot, q = sub.pose(w)
             ps = self.hand(trans, rot, q)
             P = points[idx]
-            f = E.J_active(ps.contacts, ps.contact_radii, P) if self.sparse else E.J(ps.contacts, ps.contact_radii, P)
+            Ps = self._surface(P)
+            f = E.J_active(ps.contacts, ps.contact_radii, Ps) if self.sparse else E.J(ps.contacts, ps.contact_radii, Ps)
             nominal = _collision_violation(ps, P, self.sparse)
             esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
             return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)

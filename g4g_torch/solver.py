@@ -28,6 +28,10 @@ __all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify", "certify_e
 class GraspSolverCfg:
     method: str = "game"  #: 'game' (Algorithm 1) or 'player1' (Eq. baseline-player1)
     num_points: int = 512  #: object points per grasp (N)
+    interior_points: int = 0  #: extra points inside the object per grasp (0: the paper's surface
+    #: cloud only). They enter the non-penetration terms, Player 2 and the escape blocks, not J:
+    #: the object becomes solid, so a finger that slips through a gap of the surface cloud can no
+    #: longer rest inside it (:meth:`~g4g_torch.objects.ObjectModel.interior_points`)
     T: int = 10  #: IBR rounds
     ibr_eps: float = 1e-3  #: firm-grasp threshold on |delta| (rad and m mixed, as the paper)
     ibr_eps_prime: float = 1e-5  #: no-progress threshold
@@ -81,6 +85,8 @@ class GraspSolverCfg:
         for k in ("num_points", "T", "W1", "W2", "inner_iters", "p2_starts"):
             if int(getattr(self, k)) < 1:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+        if int(self.interior_points) < 0:
+            raise ValueError(f"interior_points must be >= 0, got {self.interior_points!r}")
 
     @property
     def eps(self):
@@ -154,7 +160,8 @@ class GraspSolver:
         self.hand = hand
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
-                               escape_margin=self.cfg.p1_escape_margin)
+                               escape_margin=self.cfg.p1_escape_margin,
+                               surface_points=self.cfg.num_points if self.cfg.interior_points else None)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property
@@ -170,7 +177,8 @@ class GraspSolver:
         cfg, hand = self.cfg, self.hand
         dt, dev = self.dtype, self.device
         g = torch.Generator().manual_seed(int(seed))
-        points = obj.sample_points(cfg.num_points, generator=g, batch=num_grasps, dtype=dt).to(dev)
+        points = obj.sample_cloud(cfg.num_points, int(cfg.interior_points), generator=g, batch=num_grasps,
+                                  dtype=dt).to(dev)
         centre, axes = obj.pca_frame()
         centre = centre.to(dtype=dt, device=dev)
         axes = axes.to(dtype=dt, device=dev)

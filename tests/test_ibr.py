@@ -179,3 +179,30 @@ def test_initial_poses_start_free_of_the_object():
         ps = s.hand(trans, rot, q)
         pen = E.penetration_depth(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
     assert bool((pen <= 1e-6).all()), pen
+
+
+def test_interior_points_enter_the_cloud_but_not_J(cube, tmp_path):
+    """With ``interior_points`` the clouds carry points inside the object after the surface ones:
+    the grasp file redraws them exactly, and J (which must see the surface only) is unchanged
+    by them."""
+    from g4g_torch import energies as E
+    from g4g_torch.io import load_scene, save_grasps
+
+    cfg = GraspSolverCfg(method="player1", interior_points=16, **SMALL)
+    s = GraspSolver("barrett", cfg)
+    r = s.solve(cube, num_grasps=2, seed=7)
+    N = cfg.num_points
+    assert r.object_points.shape == (2, N + 16, 3)
+    inner = r.object_points[:, N:].numpy()
+    assert cube.mesh.contains(inner.reshape(-1, 3)).all()
+    save_grasps(tmp_path / "g.npz", r, s.hand, cube, s.cfg)
+    data, hand, obj, clouds = load_scene(tmp_path / "g.npz")
+    assert torch.equal(clouds.to(r.object_points.dtype), r.object_points)
+    from g4g_torch.se3 import quaternion_to_matrix
+
+    dt = s.hand.dtype
+    ps = s.hand(r.root_pos.to(dt), quaternion_to_matrix(r.root_quat.to(dt)), r.joint_angles.to(dt))
+    J_surface = E.J(ps.contacts, ps.contact_radii, r.object_points[:, :N].to(dt))
+    assert torch.allclose(r.J.to(dt), J_surface)
+    with pytest.raises(ValueError, match="interior_points"):
+        GraspSolverCfg(interior_points=-1)

@@ -477,3 +477,38 @@ def test_cmap_objects():
             seen_open = True
             assert obj.volume == pytest.approx(pieces_volume)
     assert seen_open
+
+
+def test_interior_points_lie_inside_and_make_the_object_solid():
+    """A sphere that sits inside the object, clear of every surface point, penetrates the
+    interior points: a surface cloud has no inside, the interior shells give it one."""
+    from scipy.spatial import cKDTree
+
+    from g4g_torch import energies as E
+
+    obj = ObjectModel.builtin("cylinder_can")
+    inner = obj.interior_points().double()
+    assert inner.shape[0] > 1000
+    sub = inner[torch.randperm(inner.shape[0], generator=torch.Generator().manual_seed(0))[:400]]
+    assert obj.mesh.contains(sub.numpy()).all()
+    surf = obj.surface_points.double()
+    d, _ = cKDTree(surf.numpy()).query(inner.numpy())
+    assert d.min() >= 0.9 * min(obj.INTERIOR_DEPTHS) - 1e-9
+    centre = torch.as_tensor(obj.mesh.bounds.mean(0), dtype=torch.float64)
+    r_in = float((surf - centre).norm(dim=1).min())
+    sphere = centre.reshape(1, 1, 3)
+    radius = torch.tensor([r_in - 0.003], dtype=torch.float64)
+    no_foci = torch.zeros(1, 0, 2, 3, dtype=torch.float64)
+    no_r = torch.zeros(0, dtype=torch.float64)
+    g = torch.Generator().manual_seed(0)
+    cloud = obj.sample_cloud(512, 256, generator=g, batch=1, dtype=torch.float64)
+    assert cloud.shape == (1, 768, 3)
+    psi_surface = E.psi(sphere, radius, no_foci, no_r, cloud[:, :512])
+    psi_all = E.psi(sphere, radius, no_foci, no_r, cloud)
+    assert bool((psi_surface >= 0).all()) and float(psi_all.min()) < 0
+    # without interior points sample_cloud is sample_points, draw for draw
+    a = obj.sample_cloud(64, 0, generator=torch.Generator().manual_seed(3), batch=2)
+    b = obj.sample_points(64, generator=torch.Generator().manual_seed(3), batch=2)
+    assert torch.equal(a, b)
+    with pytest.raises(ObjectError, match="n_interior"):
+        obj.sample_cloud(8, -1)
