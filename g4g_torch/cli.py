@@ -123,6 +123,8 @@ def _solver_cfg(args):
         kw["p1_memory"] = args.memory
     if getattr(args, "rounds", None):
         kw["T"] = args.rounds
+    if getattr(args, "interior_points", None):
+        kw["interior_points"] = args.interior_points
     return GraspSolverCfg(**kw)
 
 
@@ -239,6 +241,8 @@ def _add_solver_args(p):
     p.add_argument("--p2-starts", type=int, default=None, help="Player 2's start twists")
     p.add_argument("--memory", type=int, default=None, help="past escapes Player 1 blocks at once")
     p.add_argument("--rounds", type=int, default=None, help="IBR rounds T (default 10)")
+    p.add_argument("--interior-points", type=int, default=None,
+                   help="points inside the object per grasp, for the collision terms (default 0)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (default 1: the tensors are small, one thread is fastest)")

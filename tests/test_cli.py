@@ -138,3 +138,17 @@ def test_grasp_cuda_without_cuda_is_a_clear_error():
         pytest.skip("CUDA is available here")
     r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--device", "cuda", check=False)
     assert r.returncode == 2 and "CUDA is not available" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_grasp_interior_points_option(tmp_path):
+    import numpy as np
+
+    out = tmp_path / "g.npz"
+    g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--method", "player1", *FAST,
+        "--interior-points", "8", "--certify-starts", "0", "--out", str(out))
+    with np.load(out, allow_pickle=False) as z:
+        assert int(z["num_interior_points"]) == 8 and int(z["num_points"]) == int(z["num_interior_points"]) + \
+            json.loads(str(z["config_json"]))["num_points"]
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--interior-points", "-2",
+            check=False)
+    assert r.returncode == 2 and "interior_points" in r.stderr and "Traceback" not in r.stderr
