@@ -54,7 +54,7 @@ def save_grasps(path, result, hand, obj, cfg, escape: Optional[np.ndarray] = Non
         "object_surface_seed": np.array(int(obj.surface_seed)),
         "points_seed": np.array(int(result.points_seed)),
         "num_points": np.array(int(result.object_points.shape[1])),
-        "num_interior_points": np.array(int(getattr(cfg, "interior_points", 0))),
+        "num_interior_points": np.array(int(cfg.interior_points)),
         "method": np.array(cfg.method),
         "config_json": np.array(json.dumps(asdict(cfg), sort_keys=True)),
         "qpos": result.qpos.numpy().astype(np.float64),

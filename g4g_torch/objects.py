@@ -307,6 +307,7 @@ class ObjectModel:
             np.asarray(m.face_normals[face_idx]), dtype=torch.float32
         )
         self._volume: float | None = None
+        self._interior: torch.Tensor | None = None  # interior_points(), made on first use
 
     # ------------------------------------------------------------------ loaders
 
@@ -498,8 +499,8 @@ class ObjectModel:
 
     def interior_points(self) -> torch.Tensor:
         """(P, 3) points inside the object: the first :attr:`INTERIOR_SOURCES` surface samples
-        moved inwards along their normals by each of :attr:`INTERIOR_DEPTHS`, kept where they are at least 0.9 x that depth from
-        every surface sample (so the shell did not cross a thin part) and behind the surface by a
+        moved inwards along their normals by each of :attr:`INTERIOR_DEPTHS`, kept where they are
+        at least 0.9 x that depth from every surface sample (so the shell did not cross a thin part) and behind the surface by a
         majority of their 8 nearest samples' outward normals (robust to meshes that are not
         watertight or have a few flipped faces).
 
@@ -508,7 +509,7 @@ class ObjectModel:
         object solid for the non-penetration terms. Cached; empty (0, 3) for objects too thin
         for the shallowest shell.
         """
-        if getattr(self, "_interior", None) is None:
+        if self._interior is None:
             from scipy.spatial import cKDTree
 
             pts = self.surface_points.double().cpu().numpy()
@@ -536,11 +537,11 @@ class ObjectModel:
         replacement when the pool is smaller). Returns ``(n + n_interior, 3)`` or
         ``(batch, n + n_interior, 3)``; with ``n_interior = 0`` exactly :meth:`sample_points`.
         """
+        if isinstance(n_interior, bool) or not isinstance(n_interior, (int, np.integer)) or n_interior < 0:
+            raise ObjectError(f"{self._label}: n_interior must be an int >= 0, got {n_interior!r}")
         pts = self.sample_points(n, generator=generator, batch=batch, device=device, dtype=dtype)
         if not n_interior:
             return pts
-        if isinstance(n_interior, bool) or not isinstance(n_interior, (int, np.integer)) or n_interior < 0:
-            raise ObjectError(f"{self._label}: n_interior must be an int >= 0, got {n_interior!r}")
         pool = self.interior_points()
         if pool.shape[0] == 0:
             raise ObjectError(f"{self._label}: no interior points (the object is thinner than "

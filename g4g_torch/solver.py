@@ -161,7 +161,7 @@ class GraspSolver:
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,
-                               surface_points=self.cfg.num_points if self.cfg.interior_points else None)
+                               surface_points=self.cfg.num_points)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property
