@@ -42,6 +42,9 @@ class ALSettings:
     #: 1.8 % of its slope at 0 and spans 98 % of the box.
     min_outer: int = 4  #: outer steps (rho grown to rho0 * factor^(min_outer-1)) before the
     #: relative-improvement test applies, so that a still-small penalty does not stop a sample
+    feasible_stop_min_outer: bool = False  #: the stop on violation < tol also waits for
+    #: ``min_outer`` outer steps (the paper: a feasible sample stops at once, even when its
+    #: inner solve ran out of iterations before its objective converged)
     constraint_scale: float = 1.0  #: the violations enter L_rho (and the multiplier update) in
     #: units of 1 / constraint_scale: 1e3 measures metres in millimetres, so that rho_0 = 1 is
     #: not negligible against millimetre violations. Tolerances stay in the caller's units.
@@ -56,6 +59,7 @@ class ALResult:
     mu_norm: Tensor  #: (B,) |mu| at the end
     rho: Tensor  #: (B,) penalty at the end
     fevals: int  #: objective evaluations (whole batch)
+    mu: Optional[Tensor] = None  #: (B, P) multipliers at the end (to warm-start a related solve)
 
 
 ObjectiveFn = Callable[[Tensor, Tensor], Tuple[Tensor, Tensor]]
@@ -64,7 +68,9 @@ ObjectiveFn = Callable[[Tensor, Tensor], Tuple[Tensor, Tensor]]
 def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
                          active: Optional[Tensor] = None, f_min: Optional[float] = None,
                          fn_inner: Optional[ObjectiveFn] = None,
-                         on_outer: Optional[Callable[[Tensor, Tensor], None]] = None) -> ALResult:
+                         on_outer: Optional[Callable[[Tensor, Tensor], None]] = None,
+                         mu0: Optional[Tensor] = None, rho_init: Optional[Tensor] = None,
+                         min_outer: Optional[int] = None) -> ALResult:
     """Minimise f(w) subject to g(w) = 0 (g >= 0 are the clipped violations), per sample.
 
     Each outer step runs one L-BFGS on the samples still running only, so a few slow samples
@@ -81,6 +87,11 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             multipliers, violations and stop tests always use ``fn``.
         on_outer: called with (w (b, D), idx (b,)) before each inner solve, e.g. to refresh
             what ``fn_inner`` restricts itself to.
+        mu0: (B, P') initial multipliers of the first P' <= P constraints (the rest, and all
+            by default, start at 0: the paper's mu_0); with ``rho_init`` (B,), the initial
+            penalties (default ``settings.rho0``), a solve continues from the multipliers of a
+            related one (a warm start; constraints appended since then start at 0).
+        min_outer: overrides ``settings.min_outer`` (a warm start's penalty is already grown).
     Returns:
         :class:`ALResult`.
     """
@@ -91,8 +102,18 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     with torch.no_grad():
         f0, g0 = fn(omega, all_idx)
     P = g0.shape[1]
-    mu = torch.zeros(B, P, dtype=dt, device=dev)
-    rho = torch.full((B,), settings.rho0, dtype=dt, device=dev)
+    if mu0 is not None:
+        if mu0.dim() != 2 or mu0.shape[0] != B or mu0.shape[1] > P:
+            raise ValueError(f"mu0 must have shape ({B}, P') with P' <= {P}, got {tuple(mu0.shape)}")
+        mu = torch.zeros(B, P, dtype=dt, device=dev)
+        mu[:, : mu0.shape[1]] = mu0.detach().to(dtype=dt, device=dev)
+    else:
+        mu = torch.zeros(B, P, dtype=dt, device=dev)
+    if rho_init is not None:
+        rho = rho_init.detach().to(dtype=dt, device=dev).reshape(B).clone()
+    else:
+        rho = torch.full((B,), settings.rho0, dtype=dt, device=dev)
+    m_outer = settings.min_outer if min_outer is None else int(min_outer)
     running = torch.ones(B, dtype=torch.bool, device=dev) if active is None else active.clone()
     steps = torch.zeros(B, dtype=torch.long, device=dev)
     viol = g0.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
@@ -141,10 +162,13 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             mu[idx] = mu_k + rho_k.unsqueeze(1) * (g * cs)
             rho[idx] = (rho_k * settings.rho_factor).clamp(max=settings.rho_max)
             rel = (viol[idx] - v) / viol[idx].clamp_min(1e-300)
-            done = (v < settings.tol) | (steps[idx] >= settings.max_outer)
-            if k + 1 >= settings.min_outer:
+            feasible = v < settings.tol
+            if settings.feasible_stop_min_outer and k + 1 < m_outer:
+                feasible = feasible & (f <= (f_min if f_min is not None else -float("inf")))
+            done = feasible | (steps[idx] >= settings.max_outer)
+            if k + 1 >= m_outer:
                 done |= rel < settings.rel_improvement
             viol[idx] = v
             running[idx[done]] = False
     return ALResult(omega=omega, f=last_f, violation=last_v, outer_steps=steps,
-                    mu_norm=mu.norm(dim=1), rho=rho, fevals=fevals)
+                    mu_norm=mu.norm(dim=1), rho=rho, fevals=fevals, mu=mu)

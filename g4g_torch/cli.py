@@ -125,7 +125,25 @@ def _solver_cfg(args):
         kw["T"] = args.rounds
     if getattr(args, "interior_points", None):
         kw["interior_points"] = args.interior_points
-    return GraspSolverCfg(**kw)
+    extra = {}
+    if getattr(args, "solver", None):
+        from .cli_generate import _parse_options
+
+        extra = _parse_options(args.solver, "--solver")
+    known = set(GraspSolverCfg.__dataclass_fields__) - set(kw)
+    bad = [k for k in extra if k not in known]
+    if bad:
+        raise ValueError(f"--solver {bad[0]}: not a GraspSolverCfg field to set here "
+                         f"(its own flag sets it, or it does not exist); fields: {', '.join(sorted(known))}")
+    if "escape_fractions" in extra and isinstance(extra["escape_fractions"], list):
+        extra["escape_fractions"] = tuple(extra["escape_fractions"])
+    try:
+        return GraspSolverCfg(**kw, **extra)
+    except (TypeError, ValueError) as e:  # a value of the wrong kind, e.g. a string for a number
+        if not extra:
+            raise
+        given = " ".join(f"{k}={v!r}" for k, v in extra.items())
+        raise ValueError(f"--solver {given}: {e}") from None
 
 
 def _check_device(device: str):
@@ -189,36 +207,98 @@ def cmd_grasp(args) -> int:
     return 0
 
 
-def cmd_bench(args) -> int:
+def _bench_worker(robot, cfg, objects, batch, seed, threads, barrier, queue):
+    """One bench process: warm up, wait for the others, then solve every object once."""
+    import time
+
+    import torch
+
     from .objects import load_object
     from .solver import GraspSolver
 
-    _check_device(args.device)
-    threads = _set_threads(args.threads)
-    cfg = _solver_cfg(args)
-    solver = GraspSolver(args.robot, cfg)
+    try:
+        torch.set_num_threads(threads)
+        solver = GraspSolver(robot, cfg)
+        objs = [(name, load_object(name)) for name in objects]
+        # warm-up: the first solve pays one-off import and allocation costs
+        solver.solve(objs[0][1], num_grasps=1, seed=999)
+    except Exception as e:  # noqa: BLE001 - reported by the parent
+        if barrier is not None:
+            barrier.abort()
+        queue.put(("error", f"{type(e).__name__}: {e}"))
+        return
+    if barrier is not None:
+        barrier.wait()
+    per_object = {}
+    for name, obj in objs:
+        c0 = time.process_time()
+        res = solver.solve(obj, num_grasps=batch, seed=seed)
+        per_object[name] = {"seconds": res.seconds, "cpu_seconds": time.process_time() - c0, "grasps": res.num,
+                            "status_counts": res.status_counts()}
+        logger.info("%s: %.2f s for %d grasps", name, res.seconds, res.num)
+    queue.put(("ok", {"robot": solver.hand.name, "device": str(solver.device), "objects": per_object}))
+
+
+def cmd_bench(args) -> int:
+    import multiprocessing as mp
+    import queue as queue_mod
+    import threading
     import time
 
-    total_s, total_cpu, total_n = 0.0, 0.0, 0
-    per_object = {}
-    # warm-up: the first solve pays one-off import and allocation costs
-    solver.solve(load_object(args.objects.split(",")[0]), num_grasps=1, seed=999)
-    for name in args.objects.split(","):
-        obj = load_object(name)
-        c0 = time.process_time()
-        res = solver.solve(obj, num_grasps=args.batch, seed=args.seed)
-        cpu = time.process_time() - c0
-        total_s += res.seconds
-        total_cpu += cpu
-        total_n += res.num
-        per_object[name] = {"seconds": res.seconds, "cpu_seconds": cpu, "status_counts": res.status_counts()}
-        logger.info("%s: %.2f s for %d grasps", name, res.seconds, res.num)
-    out = {"robot": solver.hand.name, "method": cfg.method, "batch": args.batch, "threads": threads,
-           "objects": per_object, "grasps": total_n, "seconds": total_s,
-           "grasps_per_second": total_n / total_s, "seconds_per_grasp": total_s / total_n,
+    _check_device(args.device)
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.batch < 1:
+        raise ValueError(f"--batch must be >= 1, got {args.batch}")
+    threads = _set_threads(args.threads)
+    cfg = _solver_cfg(args)
+    objects = args.objects.split(",")
+    W = args.workers
+    if W == 1:  # in this process
+        q: "queue_mod.Queue" = queue_mod.Queue()
+        _bench_worker(args.robot, cfg, objects, args.batch, args.seed, threads, None, q)
+        t_wall = None
+        outs = [q.get()]
+    else:  # W processes, one per core; each solves every object (seeds differ), timed together
+        ctx = mp.get_context("spawn")
+        barrier, q = ctx.Barrier(W + 1), ctx.Queue()
+        procs = [ctx.Process(target=_bench_worker, args=(args.robot, cfg, objects, args.batch,
+                                                         args.seed + 1000 * w, threads, barrier, q))
+                 for w in range(W)]
+        for p in procs:
+            p.start()
+        try:
+            barrier.wait()
+        except threading.BrokenBarrierError:
+            pass
+        t0 = time.perf_counter()
+        outs = [q.get() for _ in procs]
+        t_wall = time.perf_counter() - t0
+        for p in procs:
+            p.join()
+    errors = [o[1] for o in outs if o[0] == "error"]
+    if errors:
+        raise ValueError(f"bench: {errors[0]}")
+    runs = [o[1] for o in outs]
+    total_n = sum(v["grasps"] for r in runs for v in r["objects"].values())
+    total_s = sum(v["seconds"] for r in runs for v in r["objects"].values())
+    total_cpu = sum(v["cpu_seconds"] for r in runs for v in r["objects"].values())
+    wall = total_s if t_wall is None else t_wall
+    per_object = {}  # summed over the workers
+    for r in runs:
+        for name, v in r["objects"].items():
+            acc = per_object.setdefault(name, {"seconds": 0.0, "cpu_seconds": 0.0, "grasps": 0, "status_counts": {}})
+            for k in ("seconds", "cpu_seconds", "grasps"):
+                acc[k] += v[k]
+            for st, n in v["status_counts"].items():
+                acc["status_counts"][st] = acc["status_counts"].get(st, 0) + n
+    out = {"robot": runs[0]["robot"], "method": cfg.method, "batch": args.batch, "threads": threads,
+           "workers": W, "objects": per_object,
+           "grasps": total_n, "seconds": wall,
+           "grasps_per_second": total_n / wall, "seconds_per_grasp": wall / total_n,
            "cpu_seconds_per_grasp": total_cpu / total_n,
-           "device": str(solver.device), "dtype": cfg.dtype}
-    _emit(out, args.json, f"{out['robot']} ({cfg.method}, batch {args.batch}, {threads} threads): "
+           "device": runs[0]["device"], "dtype": cfg.dtype}
+    _emit(out, args.json, f"{out['robot']} ({cfg.method}, batch {args.batch}, {threads} threads, {W} workers): "
                           f"{out['seconds_per_grasp']:.3f} s per grasp, {out['grasps_per_second']:.2f} grasps/s")
     return 0
 
@@ -246,6 +326,8 @@ def _add_solver_args(p):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (default 1: the tensors are small, one thread is fastest)")
+    p.add_argument("--solver", action="append", metavar="KEY=VALUE",
+                   help="any other GraspSolverCfg field, e.g. p1_warm_start=true (repeatable)")
     p.add_argument("--json", action="store_true")
 
 
@@ -289,6 +371,9 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="time the solver at its default settings")
     _add_solver_args(b)
     b.add_argument("--batch", type=int, default=8, help="grasps per solve")
+    b.add_argument("--workers", type=int, default=1,
+                   help="processes, one per core; each solves every object once (its own seeds), and "
+                        "seconds_per_grasp is their wall time over all their grasps")
     b.add_argument("--objects", default="cube_small,cylinder_can,mug",
                    help="comma-separated built-in objects or mesh files")
     b.set_defaults(func=cmd_bench)

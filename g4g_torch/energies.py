@@ -136,13 +136,35 @@ def ellipsoid_semi_major(foci: Tensor, radii: TensorLike) -> Tensor:
     return torch.sqrt(b * b + half_focal * half_focal)
 
 
-def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor) -> Tensor:
+def axis_push_factor(foci: Tensor, radii: Tensor, points: Tensor, push: float) -> Tensor:
+    """``1 + push * relu(b - d_seg) / b``: 1 outside the capsule of radius ``b`` around the
+    focal segment, up to ``1 + push`` on it (``d_seg``: distance from p to the segment f0 f1).
+
+    Multiplying the link clearance by it keeps its sign, hence its zero set (the ellipsoid's
+    surface) and every constraint, but removes the clearance's stationary point: ``|p - f0| +
+    |p - f1|`` is smallest, with a vanishing gradient, on the focal segment, so a point that has
+    fallen onto a link's axis is not pushed out by ``relu(-psi)``; the factor's gradient is.
+
+    Args: foci (..., 2, 3), radii (...), points (..., 3), broadcast together.
+    Returns: (...).
+    """
+    f0, f1 = foci[..., 0, :], foci[..., 1, :]
+    axis = f1 - f0
+    t = ((points - f0) * axis).sum(-1) / (axis * axis).sum(-1).clamp_min(torch.finfo(axis.dtype).tiny)
+    closest = f0 + t.clamp(0.0, 1.0).unsqueeze(-1) * axis
+    d_seg = safe_norm(points - closest)
+    return 1.0 + push * torch.relu(radii - d_seg) / radii
+
+
+def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor, axis_push: float = 0.0) -> Tensor:
     """Link clearance ``|p - f0| + |p - f1| - 2A`` (Eq. link_coll_avoid, r_{k1,k2} = 2A).
 
     Args:
         foci: (B, L, 2, 3) foci of each link ellipsoid.
         radii: (L,) or (B, L) semi-minor axes ``b``.
         points: (B, N, 3) object points (or (N, 3), shared).
+        axis_push: with ``> 0``, the clearance times :func:`axis_push_factor` (the same sign
+            and zero set; a gradient that pushes points off the focal segment). 0: the paper's.
 
     Returns:
         (B, L, N); negative where ``p_n`` is inside ellipsoid l. The value is in
@@ -151,7 +173,12 @@ def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor) -> Tensor:
     points = _batched_points(points, foci.shape[0])
     d0 = _distances(foci[:, :, 0], points)
     d1 = _distances(foci[:, :, 1], points)
-    return d0 + d1 - 2.0 * ellipsoid_semi_major(foci, radii)[..., None]
+    out = d0 + d1 - 2.0 * ellipsoid_semi_major(foci, radii)[..., None]
+    if axis_push > 0:
+        b = _like(radii, foci)
+        b = b.expand(foci.shape[0], foci.shape[1]) if b.dim() == 1 else b
+        out = out * axis_push_factor(foci.unsqueeze(2), b.unsqueeze(-1), points.unsqueeze(1), axis_push)
+    return out
 
 
 def psi(
@@ -160,6 +187,7 @@ def psi(
     foci: Optional[Tensor],
     ellipsoid_radii: TensorLike,
     points: Tensor,
+    axis_push: float = 0.0,
 ) -> Tensor:
     """All robot-object clearances, spheres first (Eqs. joint/link_coll_avoid).
 
@@ -169,6 +197,7 @@ def psi(
         foci: (B, L, 2, 3) ellipsoid foci; L may be 0, or None for no ellipsoids.
         ellipsoid_radii: (L,) or (B, L) semi-minor axes.
         points: (B, N, 3) object points.
+        axis_push: see :func:`psi_ellipsoid` (0: the paper's clearances).
 
     Returns:
         (B, K*N + L*N): ``psi_sphere`` flattened (k major, n minor), then
@@ -178,12 +207,12 @@ def psi(
     if centres is not None:
         parts.append(psi_sphere(centres, sphere_radii, points).flatten(1))
     if foci is not None:
-        parts.append(psi_ellipsoid(foci, ellipsoid_radii, points).flatten(1))
+        parts.append(psi_ellipsoid(foci, ellipsoid_radii, points, axis_push).flatten(1))
     return torch.cat(parts, 1)
 
 
 def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Tensor, j: Tensor,
-            n: Tensor) -> Tensor:
+            n: Tensor, axis_push: float = 0.0) -> Tensor:
     """psi of selected pairs: sample b, primitive j (spheres first, then ellipsoids), point n.
 
     Each pair is evaluated on its own (exact norms, no matmul form), so the autograd graph
@@ -208,6 +237,10 @@ def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Ten
         f = foci[be, le]  # (S_e, 2, 3)
         pe = p[is_e]
         val = safe_norm(pe - f[:, 0]) + safe_norm(pe - f[:, 1]) - 2.0 * A
+        if axis_push > 0:
+            rb = _like(ellipsoid_radii, foci)
+            rb = rb[be, le] if rb.dim() == 2 else rb[le]
+            val = val * axis_push_factor(f, rb, pe, axis_push)
         out = out.index_put((is_e.nonzero().flatten(),), val)
     return out
 
@@ -243,6 +276,7 @@ def psi_active(
     points: Tensor,
     select,
     dense: Optional[Tensor] = None,
+    axis_push: float = 0.0,
 ) -> Tensor:
     """:func:`psi` with a gradient only where it can matter.
 
@@ -253,7 +287,9 @@ def psi_active(
     :func:`psi`, at the cost of one evaluation without a graph.
 
     Args: as in :func:`psi`, plus ``select``, and ``dense``: the values of :func:`psi` at these
-        inputs when the caller has them already (no graph needed).
+        inputs when the caller has them already (no graph needed). With ``axis_push``, the
+        selected pairs get the pushed clearance and the others keep the plain one (of the same
+        sign, so that ``relu(-psi)`` and the hard min of a negative psi agree with :func:`psi`).
 
     Returns:
         (B, K*N + L*N), laid out as :func:`psi`.
@@ -270,7 +306,7 @@ def psi_active(
     if b.numel() == 0:
         return dense
     vals = _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points, b, torch.div(p, N, rounding_mode="floor"),
-                   p % N)
+                   p % N, axis_push)
     return dense.index_put((b, p), vals)
 
 

@@ -44,6 +44,9 @@ class IBRSettings:
     memory: int = 1  #: Player 1 blocks the escapes of this many past rounds at once (the paper: 1)
     block_candidates: int = 1  #: escapes per round Player 1 blocks: Player 2's best start only
     #: (the paper: 1), or up to this many of its starts' distinct collision-free end twists
+    warm_start: bool = False  #: Player 1 starts each round from its last multipliers of the
+    #: nominal and self pairs and its last penalties (the paper: mu_0 = 0, rho_0 every solve)
+    warm_rho_divisor: float = 1.0  #: ... with those penalties divided by this (at least rho_0)
 
 
 @dataclass
@@ -89,6 +92,8 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
     best_round = torch.zeros(B, dtype=torch.long, device=dev)
     trace = torch.full((settings.T, B), float("nan"), dtype=dt, device=dev)
     log: List[Dict[str, object]] = []
+    p1_mu: Optional[Tensor] = None  # (B, P0) Player 1's multipliers of the nominal and self pairs
+    p1_rho: Optional[Tensor] = None  # (B,) and its penalties, for warm starts
     for t in range(1, settings.T + 1):
         idx = torch.nonzero(status == RUNNING).flatten()
         if idx.numel() == 0:
@@ -96,7 +101,16 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         t0 = time.perf_counter()
         sub = state.subset(idx)
         blocked = memory[idx] if settings.memory > 1 or C > 1 else delta[idx]
-        r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked)
+        kw = {}
+        if settings.warm_start and p1_mu is not None:
+            kw["warm"] = (p1_mu[idx], (p1_rho[idx] / settings.warm_rho_divisor).clamp_min(p1.settings.rho0))
+        r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked, **kw)
+        if settings.warm_start and getattr(r1, "mu", None) is not None:
+            if p1_mu is None:
+                p1_mu = torch.zeros(B, p1.num_fixed_constraints(points.shape[1]), dtype=dt, device=dev)
+                p1_rho = torch.ones(B, dtype=dt, device=dev)
+            p1_mu[idx] = r1.mu[:, : p1_mu.shape[1]]
+            p1_rho[idx] = r1.rho
         omega[idx] = r1.omega
         trans, rot, q = sub.pose(r1.omega)
         with torch.no_grad():

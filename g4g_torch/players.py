@@ -24,7 +24,7 @@ Constraint semantics (the paper leaves them implicit):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Tuple
 
 import torch
 from torch import Tensor
@@ -80,16 +80,18 @@ def move_object(points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
     return (points - c) @ T[:, :3, :3].transpose(1, 2) + T[:, None, :3, 3] + c
 
 
-def _collision_violation(ps: PointSet, points: Tensor, sparse: bool = True) -> Tensor:
+def _collision_violation(ps: PointSet, points: Tensor, sparse: bool = True, axis_push: float = 0.0,
+                         dense: Optional[Tensor] = None) -> Tensor:
     """(B, (K+L)N) relu(-psi): one entry per primitive-point pair.
 
     ``sparse``: build the autograd graph for the penetrating pairs only (the same value and
-    gradient, see :func:`~g4g_torch.energies.psi_active`).
+    gradient, see :func:`~g4g_torch.energies.psi_active`). ``axis_push``: see
+    :func:`~g4g_torch.energies.psi_ellipsoid`.
     """
     if sparse:
         return torch.relu(-E.psi_active(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points,
-                                        E.select_penetrating))
-    return torch.relu(-E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points))
+                                        E.select_penetrating, dense=dense, axis_push=axis_push))
+    return torch.relu(-E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points, axis_push))
 
 
 def _self_violation(hand: HandModel, ps: PointSet) -> Tensor:
@@ -128,7 +130,7 @@ class Player1:
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
                  smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
                  escape_points: Optional[int] = 32, escape_margin: float = 0.0,
-                 surface_points: Optional[int] = None):
+                 surface_points: Optional[int] = None, axis_push: float = 0.0):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -143,6 +145,10 @@ class Player1:
         #: collision-free up to its tolerance phi_tol of penetration, and Player 1 stops within
         #: C_tol of its constraint, so with margin 0 a block can end inside that band and Player 2
         #: finds the same escape again (a stall)
+        if not axis_push >= 0:
+            raise ValueError(f"axis_push must be >= 0, got {axis_push!r}")
+        self.axis_push = float(axis_push)  #: the nominal constraints' link clearances carry
+        #: this push off the focal segment (same zero set; see energies.psi_ellipsoid); 0: the paper
         self.surface_points = surface_points  #: J over the first this many object points (the
         #: surface cloud; the rest are interior points); None: all
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
@@ -163,15 +169,15 @@ class Player1:
         ps = self.hand(trans, rot, q)
         if not self.sparse:
             f = E.J(ps.contacts, ps.contact_radii, self._surface(points))
-            groups = {"nominal": _collision_violation(ps, points, False), "self": _self_violation(self.hand, ps)}
+            groups = {"nominal": _collision_violation(ps, points, False, self.axis_push),
+                      "self": _self_violation(self.hand, ps)}
             if delta is not None:
                 groups["escape"] = self.escape_violation(ps, points, centre, delta)
             return f, groups
         f = E.J_active(ps.contacts, ps.contact_radii, self._surface(points))
         with torch.no_grad():
             dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
-        nominal = torch.relu(-E.psi_active(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points,
-                                           E.select_penetrating, dense=dense))
+        nominal = _collision_violation(ps, points, True, self.axis_push, dense)
         groups = {"nominal": nominal, "self": _self_violation(self.hand, ps)}
         if delta is not None:
             groups["escape"] = self.escape_violation(ps, points, centre, delta, dense)
@@ -257,11 +263,17 @@ class Player1:
         return torch.stack(out, dim=1)
 
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
-              delta: Optional[Tensor] = None) -> ALResult:
+              delta: Optional[Tensor] = None, warm: Optional[Tuple[Tensor, Tensor]] = None) -> ALResult:
         """Solve P1-dagger from omega0 (B, 6+M) against object points (B, N, 3).
 
         ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
         once (None or zeros: the Player1 baseline).
+
+        ``warm``: (mu (B, P'), rho (B,)) from a previous solve of the same samples (the previous
+        round): this solve starts from those multipliers of the nominal and self-collision
+        pairs (the first :meth:`num_fixed_constraints` columns of mu) and from those penalties;
+        the escape terms start at mu = 0. It then stops on relative improvement from its first
+        outer step on.
 
         With ``escape_points`` set, the inner solves evaluate each escape's min over the
         ``escape_points`` object points closest to the hand at that escape (chosen afresh at
@@ -277,9 +289,13 @@ class Player1:
             f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
             return f, torch.cat(list(groups.values()), dim=1)
 
+        ws = {}
+        if warm is not None:
+            n_fixed = self.num_fixed_constraints(points.shape[1])
+            ws = dict(mu0=warm[0][:, :n_fixed], rho_init=warm[1], min_outer=1)
         k = self.escape_points
         if delta is None or not k or k >= points.shape[1]:
-            return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0)
+            return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0, **ws)
         B = omega0.shape[0]
         n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
         cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
@@ -295,11 +311,17 @@ class Player1:
             P = points[idx]
             Ps = self._surface(P)
             f = E.J_active(ps.contacts, ps.contact_radii, Ps) if self.sparse else E.J(ps.contacts, ps.contact_radii, Ps)
-            nominal = _collision_violation(ps, P, self.sparse)
+            nominal = _collision_violation(ps, P, self.sparse, self.axis_push)
             esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
             return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
 
-        return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer)
+        return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
+
+    def num_fixed_constraints(self, num_points: int) -> int:
+        """Constraints ahead of the escape terms: the nominal pairs ((K+L) N) and the self pairs."""
+        h = self.hand
+        prims = h.K + h.L
+        return prims * num_points + h.sphere_pairs.shape[0] + h.ellipsoid_sphere_pairs.shape[0]
 
 
 @dataclass

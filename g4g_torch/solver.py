@@ -53,6 +53,8 @@ class GraspSolverCfg:
     #: answers then leave every escape open (6 objects: normalised escape 2.449, the box corner),
     #: so the default stays 1.
     p1_min_outer: int = 4  #: Player 1's outer steps before the relative-improvement stop applies
+    p1_feasible_stop_min_outer: bool = False  #: Player 1's feasibility stop waits for p1_min_outer too
+    p2_min_outer: int = 4  #: Player 2's outer steps before the relative-improvement stop applies
     p2_starts: int = 4  #: Player 2's multi-start twists. Measured on 24 Player1 grasps (barrett;
     #: cube_small, cylinder_can, mug; experiments/p2_starts.py): the median escape found was
     #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
@@ -66,6 +68,10 @@ class GraspSolverCfg:
     #: objects x 3 grasps per hand, 32-start certificate): stalls 12 -> 3 of 18 on barrett, and the
     #: median escape |delta / eps| 2.437 -> 2.324 (barrett), 2.256 -> 2.182 (allegro), 2.362 -> 2.338
     #: (shadow), 2.449 -> 2.307 (leap)
+    p1_axis_push: float = 0.0  #: Player 1's nominal link clearances times a factor up to 1 + this
+    #: on the link's focal segment (same zero set; removes the clearance's stationary point there)
+    p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
+    p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
@@ -95,11 +101,13 @@ class GraspSolverCfg:
     def p1_settings(self) -> ALSettings:
         return ALSettings(tol=self.C_tol, rel_improvement=self.rel_improvement, max_outer=self.W1, rho0=self.rho0,
                           rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters,
-                          constraint_scale=self.p1_constraint_scale, min_outer=self.p1_min_outer)
+                          constraint_scale=self.p1_constraint_scale, min_outer=self.p1_min_outer,
+                          feasible_stop_min_outer=self.p1_feasible_stop_min_outer)
 
     def p2_settings(self) -> ALSettings:
         return ALSettings(tol=self.phi_tol, rel_improvement=self.rel_improvement, max_outer=self.W2, rho0=self.rho0,
-                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters)
+                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters,
+                          min_outer=self.p2_min_outer)
 
 
 @dataclass
@@ -161,7 +169,7 @@ class GraspSolver:
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,
-                               surface_points=self.cfg.num_points)
+                               surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property
@@ -216,7 +224,9 @@ class GraspSolver:
             out = ibr(self.player1, self.player2, state, omega0, points, centre,
                       IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
                                   stall_on_norm=self.cfg.stall_on_norm, memory=self.cfg.p1_memory,
-                                  block_candidates=self.cfg.p1_block_candidates),
+                                  block_candidates=self.cfg.p1_block_candidates,
+                                  warm_start=self.cfg.p1_warm_start,
+                                  warm_rho_divisor=self.cfg.p1_warm_rho_divisor),
                       on_round=on_round)
             omega, delta = out.omega, out.delta
             status = [STATUS_NAMES[i] for i in out.status.tolist()]

@@ -131,6 +131,25 @@ def test_bench_json():
     assert 0 < doc["cpu_seconds_per_grasp"]
 
 
+def test_bench_workers_and_solver_options():
+    r = g4g("bench", "--robot", "barrett", "--batch", "2", "--objects", "cube_small", *FAST, "--workers", "2",
+            "--solver", "p1_warm_start=true", "--json")
+    doc = json.loads(r.stdout)
+    assert doc["workers"] == 2 and doc["grasps"] == 4  # each worker solves every object once
+    assert doc["objects"]["cube_small"]["grasps"] == 4
+    assert sum(doc["objects"]["cube_small"]["status_counts"].values()) == 4
+    assert doc["seconds_per_grasp"] == pytest.approx(doc["seconds"] / 4)
+
+
+def test_solver_option_errors_name_the_key():
+    r = g4g("bench", "--robot", "barrett", "--batch", "1", "--solver", "no_such_field=1", check=False)
+    assert r.returncode == 2 and "no_such_field" in r.stderr and "Traceback" not in r.stderr
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--solver", "T=abc", check=False)
+    assert r.returncode == 2 and "T='abc'" in r.stderr and "Traceback" not in r.stderr
+    r = g4g("bench", "--robot", "barrett", "--batch", "1", "--workers", "0", check=False)
+    assert r.returncode == 2 and "--workers" in r.stderr
+
+
 def test_grasp_cuda_without_cuda_is_a_clear_error():
     import torch
 

@@ -338,6 +338,29 @@ def test_gradcheck_psi_terms(scene):
     assert gradcheck(E.psi, _req(c, r, f, b, p))
 
 
+def test_gradcheck_axis_push(scene):
+    c, r, f, b, p = _geometry(scene)
+    assert gradcheck(lambda f_, b_, p_: E.psi_ellipsoid(f_, b_, p_, axis_push=1.5), _req(f, b, p))
+
+
+def test_axis_push_keeps_the_zero_set_and_removes_the_stationary_point():
+    g = torch.Generator().manual_seed(5)
+    foci = torch.tensor([[[[-0.02, 0.0, 0.0], [0.02, 0.0, 0.0]]]], dtype=DT)  # (1, 1, 2, 3)
+    b = torch.tensor([0.012], dtype=DT)
+    pts = (torch.rand(1, 4000, 3, generator=g, dtype=DT) - 0.5) * torch.tensor([0.08, 0.04, 0.04], dtype=DT)
+    plain, pushed = E.psi_ellipsoid(foci, b, pts), E.psi_ellipsoid(foci, b, pts, axis_push=1.0)
+    assert bool((plain < 0).any()) and bool((plain > 0).any())
+    assert torch.equal(plain < 0, pushed < 0) and torch.equal(plain > 0, pushed > 0)  # same sign everywhere
+    outside = E.axis_push_factor(foci[0, 0], b[0], pts[0], 1.0) == 1.0  # beyond the capsule: unchanged
+    assert bool(outside.any()) and torch.equal(plain[0, 0][outside], pushed[0, 0][outside])
+    # a point 1 mm off the focal segment, at its middle: the plain clearance is nearly stationary,
+    # the pushed one has a gradient of order 1 pointing off the axis
+    p = torch.tensor([[[0.0, 0.001, 0.0]]], dtype=DT, requires_grad=True)
+    g_plain = torch.autograd.grad(E.psi_ellipsoid(foci, b, p).sum(), p)[0]
+    g_push = torch.autograd.grad(E.psi_ellipsoid(foci, b, p, axis_push=1.0).sum(), p)[0]
+    assert float(g_plain.norm()) < 0.1 and float(g_push[0, 0, 1]) > 0.3
+
+
 @pytest.mark.parametrize("smooth", [None, 0.02])
 def test_gradcheck_phi(scene, smooth):
     c, r, f, b, p = _geometry(scene)

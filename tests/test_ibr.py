@@ -206,3 +206,23 @@ def test_interior_points_enter_the_cloud_but_not_J(cube, tmp_path):
     assert torch.allclose(r.J.to(dt), J_surface)
     with pytest.raises(ValueError, match="interior_points"):
         GraspSolverCfg(interior_points=-1)
+
+
+def test_warm_start_layout_and_determinism(cube):
+    """Player 1's warm start takes the nominal and self multipliers: the first
+    num_fixed_constraints columns of its constraint vector, ahead of the escape terms."""
+    s = GraspSolver("barrett", GraspSolverCfg(p1_warm_start=True, **SMALL))
+    points, centre, state, omega0 = s.prepare(cube, 2, seed=0)
+    delta = torch.tensor([[0.0, 0.0, 0.0, 0.002, 0.0, 0.0]] * 2, dtype=points.dtype)
+    with torch.no_grad():
+        _, groups = s.player1.terms(state, omega0, points, centre, delta)
+    n_fixed = groups["nominal"].shape[1] + groups["self"].shape[1]
+    assert s.player1.num_fixed_constraints(points.shape[1]) == n_fixed
+    cold = s.player1.solve(state, omega0, points, centre, None)
+    assert cold.mu.shape[1] == n_fixed
+    warm = s.player1.solve(state, cold.omega, points, centre, delta, warm=(cold.mu, cold.rho))
+    assert warm.mu.shape[1] == n_fixed + groups["escape"].shape[1]
+    a = s.solve(cube, num_grasps=2, seed=3)
+    b = s.solve(cube, num_grasps=2, seed=3)
+    assert torch.equal(a.joint_angles, b.joint_angles) and a.status == b.status
+    assert int(a.rounds.max()) == 2  # round 2 ran warm-started

@@ -113,6 +113,24 @@ def test_al_batched_equals_single():
         assert torch.allclose(one.omega, batch.omega[i:i + 1], atol=1e-6)
 
 
+def test_al_warm_start_continues_from_multipliers():
+    # min (x-2)^2 s.t. x <= 1: mu* = 2 at x* = 1. Started at x* with mu* and a grown rho, one
+    # outer step suffices and the answer stays; a constraint appended since (x >= -5, inactive)
+    # starts at mu = 0.
+    def fn(w, idx):
+        return (w[:, 0] - 2.0) ** 2, torch.cat([torch.relu(w - 1.0), torch.relu(-5.0 - w)], dim=1)
+
+    s = ALSettings(tol=1e-7, inner_iters=50)
+    cold = augmented_lagrangian(fn, torch.zeros(2, 1, dtype=DT), s)
+    assert cold.mu.shape == (2, 2) and float(cold.mu[0, 1]) == 0.0
+    warm = augmented_lagrangian(fn, cold.omega, s, mu0=cold.mu[:, :1], rho_init=cold.rho, min_outer=1)
+    assert torch.allclose(warm.omega, cold.omega, atol=1e-6)
+    assert int(warm.outer_steps.max()) < int(cold.outer_steps.min())
+    assert torch.allclose(warm.mu[:, 0], torch.full((2,), 2.0, dtype=DT), atol=1e-3)
+    with pytest.raises(ValueError, match="mu0"):
+        augmented_lagrangian(fn, cold.omega, s, mu0=torch.zeros(2, 3, dtype=DT))
+
+
 @pytest.fixture(scope="module")
 def barrett():
     return HandModel.from_name("barrett", dtype=DT)
@@ -200,14 +218,15 @@ def test_psi_active_equals_psi_in_value_and_gradient(select, reduce):
     f = (torch.randn(B, L, 2, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
     pts = (torch.randn(B, N, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
     sr, er = torch.rand(K, generator=g, dtype=DT) * 0.02, torch.rand(L, generator=g, dtype=DT) * 0.01
-    a = reduce(E.psi(c, sr, f, er, pts))
-    b = reduce(E.psi_active(c, sr, f, er, pts, select))
-    assert float(a.detach().abs().max()) > 0  # something penetrates: the test is not vacuous
-    ga = torch.autograd.grad(a.sum(), (c, f, pts))
-    gb = torch.autograd.grad(b.sum(), (c, f, pts))
-    assert torch.allclose(a, b, atol=1e-12)
-    for x, y in zip(ga, gb):
-        assert torch.allclose(x, y, atol=1e-10)
+    for push in (0.0, 1.0):  # the pushed link clearance too (relu(-psi) and negative mins agree)
+        a = reduce(E.psi(c, sr, f, er, pts, push))
+        b = reduce(E.psi_active(c, sr, f, er, pts, select, axis_push=push))
+        assert float(a.detach().abs().max()) > 0  # something penetrates: the test is not vacuous
+        ga = torch.autograd.grad(a.sum(), (c, f, pts))
+        gb = torch.autograd.grad(b.sum(), (c, f, pts))
+        assert torch.allclose(a, b, atol=1e-12)
+        for x, y in zip(ga, gb):
+            assert torch.allclose(x, y, atol=1e-10)
 
 
 def test_J_active_equals_J():
@@ -221,14 +240,14 @@ def test_J_active_equals_J():
     assert torch.allclose(torch.autograd.grad(a.sum(), c)[0], torch.autograd.grad(b.sum(), c)[0], atol=1e-12)
 
 
-@pytest.mark.parametrize("escape_min", ["hard", "smooth"])
-def test_player1_sparse_terms_equal_dense(barrett, escape_min):
+@pytest.mark.parametrize("escape_min,axis_push", [("hard", 0.0), ("smooth", 0.0), ("hard", 1.0)])
+def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push):
     """The sparse evaluation (graphs over penetrating pairs, escape min over the points that can
     hold it) gives Player 1 the same terms and gradient as the dense one."""
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(escape_min=escape_min))
+    s = GraspSolver(barrett, GraspSolverCfg(escape_min=escape_min, p1_axis_push=axis_push))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(2)
