@@ -60,6 +60,7 @@ class ALResult:
     rho: Tensor  #: (B,) penalty at the end
     fevals: int  #: objective evaluations (whole batch)
     mu: Optional[Tensor] = None  #: (B, P) multipliers at the end (to warm-start a related solve)
+    rescued: int = 0  #: samples that a second, stiffer solve replaced (Player 1's rescue)
 
 
 ObjectiveFn = Callable[[Tensor, Tensor], Tuple[Tensor, Tensor]]

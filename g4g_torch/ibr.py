@@ -169,7 +169,7 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
             "violation_escape": (groups["escape"][:, 0] if "escape" in groups else torch.zeros_like(f)).detach().cpu(),
             "p1_mu_norm": r1.mu_norm.detach().cpu(), "p1_rho": r1.rho.detach().cpu(),
             "p2_mu_norm": r2.mu_norm.detach().cpu(), "p2_rho": r2.rho.detach().cpu(),
-            "p1_fevals": r1.fevals, "p2_fevals": r2.fevals,
+            "p1_fevals": r1.fevals, "p2_fevals": r2.fevals, "p1_rescued": int(getattr(r1, "rescued", 0)),
             "frac_converged": float((status == STATUS_NAMES.index("converged")).double().mean()),
             "frac_cycle": float((status == STATUS_NAMES.index("cycle")).double().mean()),
             "seconds": time.perf_counter() - t0,

@@ -23,7 +23,7 @@ Constraint semantics (the paper leaves them implicit):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Tuple
 
 import torch
@@ -130,7 +130,8 @@ class Player1:
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
                  smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
                  escape_points: Optional[int] = 32, escape_margin: float = 0.0,
-                 surface_points: Optional[int] = None, axis_push: float = 0.0):
+                 surface_points: Optional[int] = None, axis_push: float = 0.0,
+                 rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -147,6 +148,12 @@ class Player1:
         #: finds the same escape again (a stall)
         if not axis_push >= 0:
             raise ValueError(f"axis_push must be >= 0, got {axis_push!r}")
+        if rescue_scale is not None and not rescue_scale > 0:
+            raise ValueError(f"rescue_scale must be > 0 or None, got {rescue_scale!r}")
+        self.rescue_scale = rescue_scale  #: samples that end penetrating the object by more than
+        #: rescue_tol (m) are solved again from their start, with the violations weighed
+        #: rescue_scale times more inside L_rho (kept if that penetrates less); None: never
+        self.rescue_tol = float(rescue_tol)
         self.axis_push = float(axis_push)  #: the nominal constraints' link clearances carry
         #: this push off the focal segment (same zero set; see energies.psi_ellipsoid); 0: the paper
         self.surface_points = surface_points  #: J over the first this many object points (the
@@ -283,7 +290,38 @@ class Player1:
             d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
             d3 = d3[:, d3.abs().sum(dim=(0, 2)) > 0]
             delta = d3 if d3.shape[1] else None
+        res = self._solve(state, omega0, points, centre, delta, warm, self.settings)
+        if not self.rescue_scale:
+            return res
+        pen = self.penetration(state, res.omega, points)
+        bad = torch.nonzero(pen > self.rescue_tol).flatten()
+        if bad.numel() == 0:
+            return res
+        # a start that ended inside the object (a link threaded through the sparse cloud while
+        # the penalty was still weak) is solved again from its start with stiffer penalties
+        stiff = replace(self.settings, constraint_scale=self.settings.constraint_scale * self.rescue_scale)
+        again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
+                            None if delta is None else delta[bad], None, stiff)
+        better = self.penetration(state.subset(bad), again.omega, points[bad]) < pen[bad]
+        take, src = bad[better], torch.nonzero(better).flatten()
+        res.omega[take], res.f[take], res.violation[take] = again.omega[src], again.f[src], again.violation[src]
+        res.outer_steps[bad] += again.outer_steps
+        res.rho[take], res.mu_norm[take] = again.rho[src], again.mu_norm[src]
+        if res.mu is not None and again.mu is not None:
+            res.mu[take] = again.mu[src]
+        res.fevals += again.fevals
+        res.rescued = int(take.numel())
+        return res
 
+    def penetration(self, state: RobotState, omega: Tensor, points: Tensor) -> Tensor:
+        """(B,) the deepest nominal penetration max relu(-psi) (m) at omega_R, without a graph."""
+        with torch.no_grad():
+            ps = self.hand(*state.pose(omega))
+            v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
+            return torch.relu(-v).amax(1) if v.shape[1] else v.new_zeros(v.shape[0])
+
+    def _solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
+               delta: Optional[Tensor], warm: Optional[Tuple[Tensor, Tensor]], settings: ALSettings) -> ALResult:
         def fn(w, idx):
             d = None if delta is None else delta[idx]
             f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
@@ -295,7 +333,7 @@ class Player1:
             ws = dict(mu0=warm[0][:, :n_fixed], rho_init=warm[1], min_outer=1)
         k = self.escape_points
         if delta is None or not k or k >= points.shape[1]:
-            return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0, **ws)
+            return augmented_lagrangian(fn, omega0, settings, f_min=0.0, **ws)
         B = omega0.shape[0]
         n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
         cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
@@ -315,7 +353,7 @@ class Player1:
             esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
             return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
 
-        return augmented_lagrangian(fn, omega0, self.settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
+        return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
 
     def num_fixed_constraints(self, num_points: int) -> int:
         """Constraints ahead of the escape terms: the nominal pairs ((K+L) N) and the self pairs."""

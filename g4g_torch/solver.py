@@ -70,6 +70,9 @@ class GraspSolverCfg:
     #: (shadow), 2.449 -> 2.307 (leap)
     p1_axis_push: float = 0.0  #: Player 1's nominal link clearances times a factor up to 1 + this
     #: on the link's focal segment (same zero set; removes the clearance's stationary point there)
+    p1_rescue_scale: Optional[float] = None  #: Player 1 solves a sample that ended penetrating the
+    #: object by more than 0.1 mm again from its start, with its violations weighed this many times
+    #: more (p1_constraint_scale x this), and keeps the less penetrating answer; None: never
     p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
     p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
@@ -169,7 +172,8 @@ class GraspSolver:
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,
-                               surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push)
+                               surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
+                               rescue_scale=self.cfg.p1_rescue_scale)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property

@@ -226,3 +226,26 @@ def test_warm_start_layout_and_determinism(cube):
     b = s.solve(cube, num_grasps=2, seed=3)
     assert torch.equal(a.joint_angles, b.joint_angles) and a.status == b.status
     assert int(a.rounds.max()) == 2  # round 2 ran warm-started
+
+
+def test_player1_rescue_re_solves_penetrating_samples_only():
+    """Samples that end inside the object are solved again from their start with stiffer
+    penalties; the answer is kept only where it penetrates less, the others are untouched.
+
+    The scene: allegro on the sphere, seed 1, where the paper's schedule lets links thread
+    through the sparse cloud while rho is still 1 and stay there (most of the 6 starts)."""
+    sphere = ObjectModel.builtin("sphere")
+    plain = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6))
+    rescue = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6, p1_rescue_scale=10.0))
+    points, centre, state, omega0 = plain.prepare(sphere, 6, seed=1)
+    a = plain.player1.solve(state, omega0, points, centre, None)
+    b = rescue.player1.solve(state, omega0, points, centre, None)
+    pen_a = plain.player1.penetration(state, a.omega, points)
+    pen_b = rescue.player1.penetration(state, b.omega, points)
+    assert int((pen_a > 1e-3).sum()) >= 2  # the scene has penetrating answers to rescue
+    assert bool((pen_b <= pen_a).all()) and b.rescued >= 1
+    assert int((pen_b > 1e-3).sum()) < int((pen_a > 1e-3).sum())
+    fine = pen_a <= 1e-4
+    assert torch.equal(a.omega[fine], b.omega[fine])
+    with pytest.raises(ValueError, match="rescue_scale"):
+        GraspSolver("barrett", GraspSolverCfg(p1_rescue_scale=-1.0))
