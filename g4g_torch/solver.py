@@ -70,9 +70,15 @@ class GraspSolverCfg:
     #: (shadow), 2.449 -> 2.307 (leap)
     p1_axis_push: float = 0.0  #: Player 1's nominal link clearances times a factor up to 1 + this
     #: on the link's focal segment (same zero set; removes the clearance's stationary point there)
-    p1_rescue_scale: Optional[float] = None  #: Player 1 solves a sample that ended penetrating the
+    p1_rescue_scale: Optional[float] = 10.0  #: Player 1 solves a sample that ended penetrating the
     #: object by more than 0.1 mm again from its start, with its violations weighed this many times
-    #: more (p1_constraint_scale x this), and keeps the less penetrating answer; None: never
+    #: more (p1_constraint_scale x this), and keeps the less penetrating answer; None: never (the
+    #: paper). At rho_0 = 1 the penalty is weak against J, and a link can thread through the
+    #: sparse cloud during the first outer step and stay there (its clearance has a stationary
+    #: point on the link's axis). Measured (experiments/compare.py, D(R,O)'s 10 validate objects
+    #: x 10 grasps per hand, same seeds, None -> 10): the game's 'infeasible' games 5 / 10 / 52 /
+    #: 2 -> 3 / 1 / 0 / 2 % and its 'strict' success 82 / 63 / 14 / 68 -> 84 / 71 / 18 / 66 %
+    #: (barrett / allegro / shadow / leap)
     p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
     p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it

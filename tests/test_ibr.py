@@ -235,7 +235,7 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
     The scene: allegro on the sphere, seed 1, where the paper's schedule lets links thread
     through the sparse cloud while rho is still 1 and stay there (most of the 6 starts)."""
     sphere = ObjectModel.builtin("sphere")
-    plain = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6))
+    plain = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6, p1_rescue_scale=None))
     rescue = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6, p1_rescue_scale=10.0))
     points, centre, state, omega0 = plain.prepare(sphere, 6, seed=1)
     a = plain.player1.solve(state, omega0, points, centre, None)
