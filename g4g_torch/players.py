@@ -131,7 +131,8 @@ class Player1:
                  smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
                  escape_points: Optional[int] = 32, escape_margin: float = 0.0,
                  surface_points: Optional[int] = None, axis_push: float = 0.0,
-                 rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4):
+                 rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
+                 stiff_start: Optional[float] = None):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -154,6 +155,11 @@ class Player1:
         #: rescue_tol (m) are solved again from their start, with the violations weighed
         #: rescue_scale times more inside L_rho (kept if that penetrates less); None: never
         self.rescue_tol = float(rescue_tol)
+        if stiff_start is not None and not stiff_start > 0:
+            raise ValueError(f"stiff_start must be > 0 or None, got {stiff_start!r}")
+        self.stiff_start = stiff_start  #: a solve with nothing to block (the baseline, the game's
+        #: first round) first runs with the violations weighed this many times more, then with the
+        #: paper's weights from where that ended; None: the paper's schedule only
         self.axis_push = float(axis_push)  #: the nominal constraints' link clearances carry
         #: this push off the focal segment (same zero set; see energies.psi_ellipsoid); 0: the paper
         self.surface_points = surface_points  #: J over the first this many object points (the
@@ -290,7 +296,16 @@ class Player1:
             d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
             d3 = d3[:, d3.abs().sum(dim=(0, 2)) > 0]
             delta = d3 if d3.shape[1] else None
+        if self.stiff_start and delta is None and warm is None:
+            # continuation: first with stiff penalties (the fingers approach without threading
+            # through the cloud), then the paper's schedule from there (they reach their contacts)
+            stiff = replace(self.settings, constraint_scale=self.settings.constraint_scale * self.stiff_start)
+            first = self._solve(state, omega0, points, centre, None, None, stiff)
+            omega0 = first.omega
         res = self._solve(state, omega0, points, centre, delta, warm, self.settings)
+        if self.stiff_start and delta is None and warm is None:
+            res.fevals += first.fevals
+            res.outer_steps += first.outer_steps
         if not self.rescue_scale:
             return res
         pen = self.penetration(state, res.omega, points)

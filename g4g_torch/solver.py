@@ -68,6 +68,9 @@ class GraspSolverCfg:
     #: objects x 3 grasps per hand, 32-start certificate): stalls 12 -> 3 of 18 on barrett, and the
     #: median escape |delta / eps| 2.437 -> 2.324 (barrett), 2.256 -> 2.182 (allegro), 2.362 -> 2.338
     #: (shadow), 2.449 -> 2.307 (leap)
+    p1_stiff_start: Optional[float] = None  #: Player 1's solves with nothing to block (Player1, the
+    #: game's first round) first run with the violations weighed this many times more, then with
+    #: the default weights from there (a continuation); None: never
     p1_axis_push: float = 0.0  #: Player 1's nominal link clearances times a factor up to 1 + this
     #: on the link's focal segment (same zero set; removes the clearance's stationary point there)
     p1_rescue_scale: Optional[float] = 10.0  #: Player 1 solves a sample that ended penetrating the
@@ -179,7 +182,7 @@ class GraspSolver:
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,
                                surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
-                               rescue_scale=self.cfg.p1_rescue_scale)
+                               rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
 
     @property
