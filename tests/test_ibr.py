@@ -249,3 +249,29 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
     assert torch.equal(a.omega[fine], b.omega[fine])
     with pytest.raises(ValueError, match="rescue_scale"):
         GraspSolver("barrett", GraspSolverCfg(p1_rescue_scale=-1.0))
+
+
+def test_player1_stiff_start_is_a_continuation(cube):
+    """With nothing to block, Player 1 first solves with stiffer penalties, then with the
+    default ones from there; with an escape to block it solves as before."""
+    from dataclasses import replace
+
+    from g4g_torch.players import Player1
+
+    base = GraspSolver("barrett", GraspSolverCfg(method="player1", **SMALL))
+    p1 = base.player1
+    cont = Player1(p1.hand, p1.settings, escape_points=p1.escape_points, escape_margin=p1.escape_margin,
+                   surface_points=p1.surface_points, rescue_scale=p1.rescue_scale, stiff_start=10.0)
+    stiff = Player1(p1.hand, replace(p1.settings, constraint_scale=10.0), escape_points=p1.escape_points,
+                    escape_margin=p1.escape_margin, surface_points=p1.surface_points)
+    points, centre, state, omega0 = base.prepare(cube, 2, seed=0)
+    a = cont.solve(state, omega0, points, centre, None)
+    first = stiff.solve(state, omega0, points, centre, None)
+    b = p1.solve(state, first.omega, points, centre, None)
+    assert torch.equal(a.omega, b.omega) and a.fevals == first.fevals + b.fevals
+    assert not torch.equal(a.omega, p1.solve(state, omega0, points, centre, None).omega)
+    delta = torch.tensor([[0.0, 0.0, 0.0, 0.002, 0.0, 0.0]] * 2, dtype=points.dtype)
+    assert torch.equal(cont.solve(state, omega0, points, centre, delta).omega,
+                       p1.solve(state, omega0, points, centre, delta).omega)
+    with pytest.raises(ValueError, match="stiff_start"):
+        GraspSolver("barrett", GraspSolverCfg(p1_stiff_start=0.0))
