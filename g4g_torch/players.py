@@ -13,6 +13,11 @@ Constraint semantics (the paper leaves them implicit):
   When a sample's delta is 0 (round 1 of the game, and the Player1 baseline) this term is
   dropped: with delta = 0 it would contradict ``phi(x_R, I) >= 0`` except on the boundary.
 * Player 2's ``phi(x_R, exp(delta)) >= 0`` holds for every pair.
+* Player 1's rescue (``rescue_scale``, the solver's default 10, not in the paper): a sample that
+  ends more than ``rescue_tol`` inside the object is solved once more from its start with
+  stiffer penalties, and the less penetrating answer is kept. At rho_0 = 1 a link can thread
+  through the sparse cloud during the first outer step and stay there: its clearance is
+  smallest, with a vanishing gradient, on its focal segment.
 * Player 2 maximises ``w sum_i (delta_i / eps_i)^2``: the twist normalised by the box eps per
   component, so that radians and metres weigh alike. The weight ``w`` (default 1e-6) keeps the
   objective small against the violations (m) at rho_0 = 1, as the official code's 1e-5 weight
@@ -125,6 +130,13 @@ class Player1:
             exp(s delta)) <= 0`` for each s (the paper: s = 1 only). Blocking only the end point
             of the escape leaves every shorter twist along it free; blocking it early on the
             path asks for a primitive close to the surface in that direction.
+        sparse, escape_points, escape_margin, surface_points: see the attributes below.
+        axis_push: the nominal link clearances' push off the focal segment (0: the paper's).
+        rescue_scale, rescue_tol: re-solve, from its start and with the violations weighed
+            ``rescue_scale`` times more, a sample left penetrating by more than ``rescue_tol`` m
+            (None: never, the paper).
+        stiff_start: a solve with nothing to block first runs with the violations weighed this
+            many times more, then continues with ``settings`` (None: never, the paper).
     """
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
