@@ -103,13 +103,11 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     with torch.no_grad():
         f0, g0 = fn(omega, all_idx)
     P = g0.shape[1]
+    mu = torch.zeros(B, P, dtype=dt, device=dev)
     if mu0 is not None:
         if mu0.dim() != 2 or mu0.shape[0] != B or mu0.shape[1] > P:
             raise ValueError(f"mu0 must have shape ({B}, P') with P' <= {P}, got {tuple(mu0.shape)}")
-        mu = torch.zeros(B, P, dtype=dt, device=dev)
         mu[:, : mu0.shape[1]] = mu0.detach().to(dtype=dt, device=dev)
-    else:
-        mu = torch.zeros(B, P, dtype=dt, device=dev)
     if rho_init is not None:
         rho = rho_init.detach().to(dtype=dt, device=dev).reshape(B).clone()
     else:

@@ -308,14 +308,14 @@ class Player1:
             d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
             d3 = d3[:, d3.abs().sum(dim=(0, 2)) > 0]
             delta = d3 if d3.shape[1] else None
+        first = None
         if self.stiff_start and delta is None and warm is None:
             # continuation: first with stiff penalties (the fingers approach without threading
             # through the cloud), then the paper's schedule from there (they reach their contacts)
-            stiff = replace(self.settings, constraint_scale=self.settings.constraint_scale * self.stiff_start)
-            first = self._solve(state, omega0, points, centre, None, None, stiff)
+            first = self._solve(state, omega0, points, centre, None, None, self._stiffer(self.stiff_start))
             omega0 = first.omega
         res = self._solve(state, omega0, points, centre, delta, warm, self.settings)
-        if self.stiff_start and delta is None and warm is None:
+        if first is not None:
             res.fevals += first.fevals
             res.outer_steps += first.outer_steps
         if not self.rescue_scale:
@@ -326,9 +326,8 @@ class Player1:
             return res
         # a start that ended inside the object (a link threaded through the sparse cloud while
         # the penalty was still weak) is solved again from its start with stiffer penalties
-        stiff = replace(self.settings, constraint_scale=self.settings.constraint_scale * self.rescue_scale)
         again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
-                            None if delta is None else delta[bad], None, stiff)
+                            None if delta is None else delta[bad], None, self._stiffer(self.rescue_scale))
         better = self.penetration(state.subset(bad), again.omega, points[bad]) < pen[bad]
         take, src = bad[better], torch.nonzero(better).flatten()
         res.omega[take], res.f[take], res.violation[take] = again.omega[src], again.f[src], again.violation[src]
@@ -340,12 +339,15 @@ class Player1:
         res.rescued = int(take.numel())
         return res
 
+    def _stiffer(self, factor: float) -> ALSettings:
+        """This player's AL settings with the violations weighed ``factor`` times more."""
+        return replace(self.settings, constraint_scale=self.settings.constraint_scale * factor)
+
     def penetration(self, state: RobotState, omega: Tensor, points: Tensor) -> Tensor:
         """(B,) the deepest nominal penetration max relu(-psi) (m) at omega_R, without a graph."""
         with torch.no_grad():
             ps = self.hand(*state.pose(omega))
-            v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
-            return torch.relu(-v).amax(1) if v.shape[1] else v.new_zeros(v.shape[0])
+            return E.penetration_depth(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
 
     def _solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
                delta: Optional[Tensor], warm: Optional[Tuple[Tensor, Tensor]], settings: ALSettings) -> ALResult:
