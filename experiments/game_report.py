@@ -58,11 +58,21 @@ def main(argv=None) -> int:
     ap.add_argument("--methods", default="player1,game", help="player1 and/or game (the defaults)")
     ap.add_argument("--variants", default="", help="extra game variants: 'NAME=KEY=VALUE,...;NAME2=...'")
     ap.add_argument("--certify-starts", type=int, default=32)
+    ap.add_argument("--certify-contact-tols", default="0",
+                    help="the certificate's contact tolerances c (m), comma-separated: the first gives the "
+                         "'escape' columns, each further one its own 'escape_c<mm>' columns and firm fraction")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--quick", action="store_true", help="1 object, 2 grasps, 96 points, short solves")
     args = ap.parse_args(argv)
     torch.set_num_threads(1)
+    try:
+        tols = [float(t) for t in args.certify_contact_tols.split(",")]
+    except ValueError:
+        raise SystemExit(f"--certify-contact-tols: not a list of numbers: {args.certify_contact_tols!r}") from None
+    if any(t < 0 for t in tols):
+        raise SystemExit(f"--certify-contact-tols: tolerances must be >= 0, got {args.certify_contact_tols!r}")
+    suffix = [""] + [f"_c{t * 1e3:g}mm" for t in tols[1:]]
     objects = args.objects.split(",")
     unknown = [o for o in objects if o not in BUILTIN_OBJECTS]
     if unknown:
@@ -82,11 +92,13 @@ def main(argv=None) -> int:
             solver = GraspSolver(robot, GraspSolverCfg(**{**extra, **kv}))
             for o in objects:
                 r = solver.solve(ObjectModel.builtin(o), grasps, seed=args.seed)
-                esc, esc_n = certify_escapes(solver.hand, r, starts=args.certify_starts)
+                certs = [certify_escapes(solver.hand, r, starts=args.certify_starts, contact_tol=t) for t in tols]
+                esc, esc_n = certs[0]
                 for i in range(r.num):
-                    rows.append({"robot": robot, "variant": name, "object": o, "grasp": i, "status": r.status[i],
-                                 "escape": float(esc[i]), "escape_normalised": float(esc_n[i]),
-                                 "J": float(r.J[i]), "penetration_m": float(r.violation["nominal"][i]),
+                    row = {"robot": robot, "variant": name, "object": o, "grasp": i, "status": r.status[i]}
+                    for sfx, (e, en) in zip(suffix, certs):
+                        row["escape" + sfx], row["escape_normalised" + sfx] = float(e[i]), float(en[i])
+                    rows.append({**row, "J": float(r.J[i]), "penetration_m": float(r.violation["nominal"][i]),
                                  "seconds_per_grasp": r.seconds / r.num})
                 print(f"{robot:8s} {name:10s} {o:14s} {r.seconds / r.num:6.2f} s/grasp  escape "
                       f"{np.median(esc.numpy()):.4f}  normalised {np.median(esc_n.numpy()):.3f}  "
@@ -109,9 +121,16 @@ def main(argv=None) -> int:
                 "escape_median": float(np.median(esc)), "escape_normalised_median": float(np.median(esc_n)),
                 "seconds_per_grasp": float(np.mean([r["seconds_per_grasp"] for r in sel])),
             }
+            for sfx, t in zip(suffix[1:], tols[1:]):
+                e = np.array([r["escape" + sfx] for r in sel])
+                summary[robot][name]["contact_tol" + sfx] = {
+                    "contact_tol_m": t, "firm_fraction": float(np.mean(e < 1e-3)),
+                    "escape_median": float(np.median(e)),
+                    "escape_normalised_median": float(np.median([r["escape_normalised" + sfx] for r in sel]))}
     tmp = out / ".summary.json.tmp"
     tmp.write_text(json.dumps({"objects": objects, "grasps_per_object": grasps,
-                               "certify_starts": args.certify_starts, "results": summary}, indent=2))
+                               "certify_starts": args.certify_starts,
+                               "certify_contact_tols": tols, "results": summary}, indent=2))
     os.replace(tmp, out / "summary.json")
     print("| robot | variant | n | status counts | firm | escape median | normalised median | s/grasp |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
@@ -119,6 +138,13 @@ def main(argv=None) -> int:
         for name, v in d.items():
             print(f"| {robot} | {name} | {v['n']} | {v['status_counts']} | {v['firm_fraction']:.2f} | "
                   f"{v['escape_median']:.4f} | {v['escape_normalised_median']:.3f} | {v['seconds_per_grasp']:.2f} |")
+    for robot, d in summary.items():
+        for name, v in d.items():
+            for k, c in v.items():
+                if k.startswith("contact_tol_"):
+                    print(f"{robot} {name} certificate with c = {c['contact_tol_m'] * 1e3:g} mm: firm "
+                          f"{c['firm_fraction']:.2f}, escape median {c['escape_median']:.4f}, "
+                          f"normalised {c['escape_normalised_median']:.3f}")
     return 0
 
 

@@ -179,7 +179,7 @@ def cmd_grasp(args) -> int:
         logger_cb.close()
     escape = None
     if args.certify_starts > 0:
-        escape = certify(solver.hand, res, starts=args.certify_starts).numpy()
+        escape = certify(solver.hand, res, starts=args.certify_starts, contact_tol=cfg.contact_tol).numpy()
     if args.out:
         save_grasps(args.out, res, solver.hand, obj, cfg, escape=escape, version=__version__)
         logger.info("wrote %s", args.out)
@@ -192,6 +192,7 @@ def cmd_grasp(args) -> int:
         "grasps_per_second": res.num / res.seconds, "seconds_per_grasp": res.seconds / res.num,
         "escape_median": None if escape is None else finite(np.median(escape)),
         "firm_fraction": None if escape is None else float(np.mean(escape < cfg.ibr_eps)),
+        "certificate_contact_tol": None if escape is None else cfg.contact_tol,
         "stuck": None if escape is None else int(np.sum(~np.isfinite(escape))),
         "samples": [{"root_pose": res.root_pos[i].tolist() + res.root_quat[i].tolist(),
                      "joint_angles": res.joint_dict(i), "status": res.status[i],
@@ -365,7 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--out", default=None, help="write the grasps to this .npz (pickle-free)")
     g.add_argument("--tensorboard", default=None, help="log the game to this TensorBoard folder")
     g.add_argument("--certify-starts", type=int, default=64,
-                   help="start twists of the firm-grasp certificate (0: skip it)")
+                   help="start twists of the firm-grasp certificate (0: skip it); it uses the "
+                        "solver's contact_tol")
     g.set_defaults(func=cmd_grasp)
 
     b = sub.add_parser("bench", help="time the solver at its default settings")

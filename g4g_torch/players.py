@@ -131,6 +131,10 @@ class Player1:
             of the escape leaves every shorter twist along it free; blocking it early on the
             path asks for a primitive close to the surface in that direction.
         sparse, escape_points, escape_margin, surface_points: see the attributes below.
+        contact_tol: c (m of clearance), as in :class:`Player2`: an escape is blocked when
+            some primitive's clearance to the moved object is below ``min(clr_k(I), c)`` (by the
+            margin), its clearance to the nominal object capped at c; 0: below 0, the paper's
+            ``phi(x_R, exp(delta)) <= 0``.
         axis_push: the nominal link clearances' push off the focal segment (0: the paper's).
         rescue_scale, rescue_tol: re-solve, from its start and with the violations weighed
             ``rescue_scale`` times more, a sample left penetrating by more than ``rescue_tol`` m
@@ -144,7 +148,7 @@ class Player1:
                  escape_points: Optional[int] = 32, escape_margin: float = 0.0,
                  surface_points: Optional[int] = None, axis_push: float = 0.0,
                  rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
-                 stiff_start: Optional[float] = None):
+                 stiff_start: Optional[float] = None, contact_tol: float = 0.0):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -176,6 +180,10 @@ class Player1:
         #: this push off the focal segment (same zero set; see energies.psi_ellipsoid); 0: the paper
         self.surface_points = surface_points  #: J over the first this many object points (the
         #: surface cloud; the rest are interior points); None: all
+        if not contact_tol >= 0:
+            raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
+        self.contact_tol = float(contact_tol)  #: c: an escape is blocked when some primitive's
+        #: clearance falls below min(clr_k(I), c) (Player 2's contact_tol); 0: below 0 (the paper)
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
         #: (the closest to the hand at that escape, refreshed per outer step); None: all points
 
@@ -208,26 +216,66 @@ class Player1:
             groups["escape"] = self.escape_violation(ps, points, centre, delta, dense)
         return f, groups
 
+    def floors(self, ps: PointSet, points: Tensor, dense: Optional[Tensor] = None) -> Optional[Tensor]:
+        """(B, K+L) each primitive's clearance floor ``min(clr_k(I), c)`` under contact_tol c,
+        with ``clr_k(I) = min_n psi_kn`` its clearance to the nominal object (with a graph);
+        None when c = 0 (the floors are 0, the paper's semantics).
+
+        ``dense``: the nominal psi (B, (K+L)N) without a graph, when the caller has it.
+        """
+        if self.contact_tol <= 0:
+            return None
+        B, N = points.shape[:2]
+        with torch.no_grad():
+            if dense is None:
+                dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
+            n = dense.reshape(B, -1, N).argmin(2)  # (B, K+L) each primitive's closest point
+        KL = n.shape[1]
+        if KL == 0:
+            return dense.new_zeros(B, 0)
+        b = torch.arange(B, device=points.device).repeat_interleave(KL)
+        j = torch.arange(KL, device=points.device).repeat(B)
+        clr = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points, b, j, n.flatten())
+        return clr.reshape(B, KL).clamp_max(self.contact_tol)
+
+    def _escape_psi(self, ps: PointSet, moved: Tensor, floor: Optional[Tensor]) -> Tensor:
+        """(B, (K+L)N') the pairs' clearances at the moved points less their primitive's floor
+        (:meth:`floors`): the escape is blocked where the min of this is negative."""
+        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)
+        if floor is None:
+            return v
+        B, N = moved.shape[:2]
+        return (v.reshape(B, -1, N) - floor.unsqueeze(-1)).flatten(1)
+
     def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
                          dense: Optional[Tensor] = None) -> Tensor:
         """relu(phi(x_R, exp(s delta))): (B, E*F) for delta (B, 6) or several escapes (B, E, 6),
         and the F escape fractions s.
 
+        With contact_tol c > 0, phi here is the min over pairs of the moved clearance less the
+        primitive's floor ``min(clr_k(I), c)`` (:meth:`floors`): the escape is blocked when some
+        primitive comes within c of the moved object, or closer than it is to the nominal one.
+
         Zero twists (no escape to block) give zero violation. With ``dense`` (B, P), the
         nominal psi without a graph, only the points that can hold the min at the moved pose are
         evaluated: a moved point is ``|dp_n|`` from its nominal place and every psi is
-        2-Lipschitz in the point (1 for spheres, 2 for the focal sums), so its moved clearance
-        lies in ``clearance_n +- 2 |dp_n|``; only points whose lower bound is below the smallest
-        upper bound (plus the smooth min's window) can matter. The value and gradient are exact.
+        2-Lipschitz in the point (1 for spheres, 2 for the focal sums), so its value lies in
+        ``m_n +- 2 |dp_n|``, with ``m_n`` the min over primitives of its nominal clearance less
+        the floor; only points whose lower bound is below the smallest upper bound (plus the
+        smooth min's window) can matter. The value and gradient are exact.
         """
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         B, n_esc = delta.shape[:2]
         smooth = self.smooth_tau if self.escape_min == "smooth" else None
         N = points.shape[1]
+        floor = self.floors(ps, points, dense)
         if dense is not None:
             with torch.no_grad():
-                clr = dense.reshape(B, -1, N).amin(1)  # (B, N) nominal clearance of each point
+                m = dense.reshape(B, -1, N)
+                if floor is not None:
+                    m = m - floor.detach().unsqueeze(-1)
+                m = m.amin(1)  # (B, N) each point's nominal value
         out = []
         for e in range(n_esc):
             d = delta[:, e]
@@ -235,24 +283,22 @@ class Player1:
             for frac in self.escape_fractions:
                 moved = move_object(points, centre, frac * d)
                 if dense is None:
-                    phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+                    phi_d = E._min_pairs(self._escape_psi(ps, moved, floor), smooth)
                 else:
                     with torch.no_grad():
                         disp = 2.0 * (moved - points).norm(dim=-1)  # (B, N) Lipschitz 2 bounds both kinds
-                        thr = (clr + disp).amin(1, keepdim=True) + (0.0 if smooth is None else 40.0 * smooth)
-                        near = clr - disp <= thr  # (B, N) points that can hold the min
+                        thr = (m + disp).amin(1, keepdim=True) + (0.0 if smooth is None else 40.0 * smooth)
+                        near = m - disp <= thr  # (B, N) points that can hold the min
                         sub = _gather_rows(near)
-                    if sub is None:
-                        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)
-                    else:
-                        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
-                                  torch.gather(moved, 1, sub.unsqueeze(-1).expand(-1, -1, 3)))
-                    phi_d = E._min_pairs(v, smooth)
+                    if sub is not None:
+                        moved = torch.gather(moved, 1, sub.unsqueeze(-1).expand(-1, -1, 3))
+                    phi_d = E._min_pairs(self._escape_psi(ps, moved, floor), smooth)
                 out.append(torch.relu(phi_d + self.escape_margin) * has)
         return torch.stack(out, dim=1)
 
     def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int) -> Tensor:
-        """(B, E*F, k) indices of the k object points closest to the hand at each escape pose.
+        """(B, E*F, k) indices of the k object points closest to the hand at each escape pose
+        (closest less the floors, under contact_tol).
 
         Restricting the escape's min to them gives a min that is never below the true one, so
         an escape it counts as blocked is blocked (the restriction is conservative)."""
@@ -261,11 +307,13 @@ class Player1:
         B, N = points.shape[:2]
         k = min(k, N)
         out = []
-        for e in range(delta.shape[1]):
-            for frac in self.escape_fractions:
-                moved = move_object(points, centre, frac * delta[:, e])
-                clr = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved).reshape(B, -1, N).amin(1)
-                out.append(clr.topk(k, dim=1, largest=False).indices)
+        with torch.no_grad():
+            floor = self.floors(ps, points)
+            for e in range(delta.shape[1]):
+                for frac in self.escape_fractions:
+                    moved = move_object(points, centre, frac * delta[:, e])
+                    clr = self._escape_psi(ps, moved, floor).reshape(B, -1, N).amin(1)
+                    out.append(clr.topk(k, dim=1, largest=False).indices)
         return torch.stack(out, dim=1)
 
     def escape_violation_restricted(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
@@ -275,6 +323,7 @@ class Player1:
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         smooth = self.smooth_tau if self.escape_min == "smooth" else None
+        floor = self.floors(ps, points)
         out, i = [], 0
         for e in range(delta.shape[1]):
             d = delta[:, e]
@@ -282,7 +331,7 @@ class Player1:
             for frac in self.escape_fractions:
                 sub = torch.gather(points, 1, cand[:, i].unsqueeze(-1).expand(-1, -1, 3))
                 moved = move_object(sub, centre, frac * d)
-                phi_d = E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved, smooth=smooth)
+                phi_d = E._min_pairs(self._escape_psi(ps, moved, floor), smooth)
                 out.append(torch.relu(phi_d + self.escape_margin) * has)
                 i += 1
         return torch.stack(out, dim=1)
@@ -416,10 +465,24 @@ class Player2:
         starts: number of start twists per sample.
         start_scale: start magnitude as a fraction of eps.
         objective_weight: w in ``-w sum (delta_i / eps_i)^2``.
+        contact_tol: c (m of clearance). 0 (the paper): a twist is collision-free when every
+            pair's clearance ``psi`` at the moved pose is ``>= 0``. With c > 0 each primitive k's
+            clearance to the moved object must stay ``>= min(clr_k(I), c)``, with ``clr_k(I) =
+            min_n psi_kn`` its clearance to the nominal object: no primitive may come within c
+            of the object, and one already within c may not come closer. That is the paper's
+            test on a hand whose near primitives are grown to touch the object, so
+            near-contacts block motions as touching ones do and a grasp whose contacts lie
+            within c of the surface can be firm (the official code's ``min(d_orig, thr)`` is
+            the same idea per pair, which also blocks sliding along a face: the cloud's next
+            point comes within c).
     """
 
     def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 4, start_scale: float = 0.5,
-                 seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True):
+                 seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True,
+                 contact_tol: float = 0.0):
+        if not contact_tol >= 0:
+            raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
+        self.contact_tol = float(contact_tol)
         self.eps = torch.as_tensor(eps, dtype=torch.float64)
         if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
             raise ValueError(f"eps must be 6 positive numbers (rad x3, m x3), got {eps!r}")
@@ -467,12 +530,23 @@ class Player2:
             clearance = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
             B, N = points.shape[:2]
             clearance = clearance.reshape(B, -1, N).min(dim=1).values  # (B, N)
-            keep = clearance <= self.reach(points, centre).unsqueeze(1) + 1e-4
+            keep = clearance <= self.reach(points, centre).unsqueeze(1) + self.contact_tol + 1e-4
             keep.scatter_(1, clearance.argmin(dim=1, keepdim=True), True)  # never an empty row
             order = _gather_rows(keep)
             if order is None:
                 return points
             return torch.gather(points, 1, order.unsqueeze(-1).expand(-1, -1, 3))
+
+    def violation(self, spheres: Tensor, sphere_radii, foci: Tensor, ellipsoid_radii, moved: Tensor,
+                  floor: Optional[Tensor] = None) -> Tensor:
+        """(B, (K+L)N) Player 2's violations ``relu(floor - psi)`` at the moved points (B, N, 3);
+        ``floor`` (B, (K+L)N) the pairs' floors under contact_tol (None: 0, the paper)."""
+        if self.sparse:
+            select = E.select_penetrating if floor is None else (lambda v: v < floor)
+            v = E.psi_active(spheres, sphere_radii, foci, ellipsoid_radii, moved, select)
+        else:
+            v = E.psi(spheres, sphere_radii, foci, ellipsoid_radii, moved)
+        return torch.relu(-v) if floor is None else torch.relu(floor - v)
 
     def solve(self, hand: HandModel, ps: PointSet, points: Tensor, centre: Tensor,
               prune: bool = True) -> P2Result:
@@ -490,16 +564,21 @@ class Player2:
         d0 = self.start_scale * eps * self.start_directions(dt, dev).repeat(B, 1)
         omega0 = E.s_O_inv(d0, eps)
         scale = self.objective_weight
+        tau = None  # (B*S, P) each pair's floor: its primitive's min(clr_k(I), c); None: 0 (the paper)
+        clear = None  # (B,) the grasp itself is collision-free (then delta = 0 is feasible)
+        if self.contact_tol > 0:
+            with torch.no_grad():
+                nominal = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
+                if nominal.shape[1]:
+                    clear = nominal.amin(1) >= -self.settings.tol
+                    floor = nominal.reshape(B, -1, N).amin(2, keepdim=True).clamp_max(self.contact_tol)
+                    tau = rep(floor.expand(-1, -1, N).flatten(1))
 
         def fn(w, idx):
             delta = E.s_O(w, eps)
             moved = move_object(P[idx], c[idx] if c.dim() == 2 else c, delta)
-            if self.sparse:
-                v = E.psi_active(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved,
-                                 E.select_penetrating)
-            else:
-                v = E.psi(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved)
-            g = torch.relu(-v)
+            g = self.violation(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved,
+                               None if tau is None else tau[idx])
             return -scale * ((delta / eps) ** 2).sum(1), g
 
         res = augmented_lagrangian(fn, omega0, self.settings)
@@ -513,6 +592,8 @@ class Player2:
         d = delta[ar, best]
         any_feas = feas.any(1)
         d = torch.where(any_feas.unsqueeze(1), d, torch.zeros_like(d))
+        if clear is not None:  # with contact_tol, delta = 0 is feasible for a collision-free grasp
+            any_feas = any_feas | clear
         order = score.argsort(dim=1, descending=True)
         cand = torch.where(feas.unsqueeze(-1), delta, torch.zeros_like(delta))
         cand = torch.gather(cand, 1, order.unsqueeze(-1).expand(-1, -1, 6))

@@ -84,6 +84,10 @@ class GraspSolverCfg:
     #: (barrett / allegro / shadow / leap)
     p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
     p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
+    contact_tol: float = 0.0  #: c (m of clearance): Player 2's twist is collision-free when every
+    #: pair's clearance stays >= min(psi(I), c), and Player 1 blocks an escape by taking some pair
+    #: below that (the official code's min(d_orig, thr)); 0: >= 0, the paper's phi >= 0. With
+    #: c > 0 contacts within c of the surface block motions as touching ones do
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
@@ -182,8 +186,10 @@ class GraspSolver:
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,
                                surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
-                               rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start)
-        self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts)
+                               rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start,
+                               contact_tol=self.cfg.contact_tol)
+        self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
+                               contact_tol=self.cfg.contact_tol)
 
     @property
     def dtype(self):
@@ -266,21 +272,28 @@ class GraspSolver:
 
 
 def certify(hand: HandModel, result: GraspResult, starts: int = 64, eps=None, settings: Optional[ALSettings] = None,
-            centre: Optional[Tensor] = None) -> Tensor:
+            centre: Optional[Tensor] = None, contact_tol: float = 0.0) -> Tensor:
     """Firm-grasp certificate, independent of the solver run.
 
     A strong adversary (Player 2 with ``starts`` start twists) attacks each final grasp against
     the grasp's own point cloud and reports the largest collision-free escape |delta| it finds.
 
+    ``contact_tol`` (m): Player 2's contact tolerance c (:class:`~g4g_torch.players.Player2`);
+    0 (the paper): only touching contacts block. With c > 0, contacts within c of the object
+    block too, and a collision-free grasp whose starts all end in collision has escape 0
+    (delta = 0 is feasible and none larger was found).
+
     Returns:
-        (B,) the escape |delta|; ``inf`` where no start ends collision-free, which happens when
-        the grasp itself penetrates the object (such a grasp is stuck, not firm).
+        (B,) the escape |delta|; ``inf`` where no start ends collision-free (with c > 0: and the
+        grasp itself penetrates), which happens when the grasp penetrates the object (such a
+        grasp is stuck, not firm).
     """
-    return certify_escapes(hand, result, starts, eps, settings, centre)[0]
+    return certify_escapes(hand, result, starts, eps, settings, centre, contact_tol)[0]
 
 
 def certify_escapes(hand: HandModel, result: GraspResult, starts: int = 64, eps=None,
-                    settings: Optional[ALSettings] = None, centre: Optional[Tensor] = None):
+                    settings: Optional[ALSettings] = None, centre: Optional[Tensor] = None,
+                    contact_tol: float = 0.0):
     """:func:`certify`, returning both (escape |delta| (B,), escape |delta / eps| (B,)).
 
     The first mixes radians and metres as the paper's stop test does (the box's corner is
@@ -289,7 +302,7 @@ def certify_escapes(hand: HandModel, result: GraspResult, starts: int = 64, eps=
     """
     dt = hand.dtype
     eps = eps if eps is not None else [0.01] * 3 + [0.005] * 3
-    p2 = Player2(eps, settings or ALSettings(), starts=starts, seed=12345)
+    p2 = Player2(eps, settings or ALSettings(), starts=starts, seed=12345, contact_tol=contact_tol)
     points = result.object_points.to(dtype=dt, device=hand.device)
     if centre is None:
         lo, hi = points.min(dim=1).values, points.max(dim=1).values

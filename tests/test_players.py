@@ -29,8 +29,9 @@ def cube_grid(step=0.005):
     return torch.unique(torch.cat(faces), dim=0)
 
 
-def cage(open_face=None):
-    """Spheres tangent to each face at 5 points (centre and 4 off-centre); optionally one face open."""
+def cage(open_face=None, gap=0.0):
+    """Spheres tangent to each face at 5 points (centre and 4 off-centre), or ``gap`` (m) off
+    it; optionally one face open."""
     centres = []
     for axis in range(3):
         for sign in (1.0, -1.0):
@@ -39,7 +40,7 @@ def cage(open_face=None):
             others = [a for a in range(3) if a != axis]
             for du, dv in [(0, 0), (0.01, 0.01), (0.01, -0.01), (-0.01, 0.01), (-0.01, -0.01)]:
                 c = torch.zeros(3, dtype=DT)
-                c[axis] = sign * (H + R)
+                c[axis] = sign * (H + R + gap)
                 c[others[0]], c[others[1]] = du, dv
                 centres.append(c)
     c = torch.stack(centres)[None]
@@ -48,9 +49,9 @@ def cage(open_face=None):
                     contacts=c[:, :1], contact_radii=torch.ones(1, dtype=DT))
 
 
-def attack(ps, starts=16):
+def attack(ps, starts=16, contact_tol=0.0):
     pts = cube_grid()[None]
-    p2 = Player2(EPS, ALSettings(), starts=starts)
+    p2 = Player2(EPS, ALSettings(), starts=starts, contact_tol=contact_tol)
     return p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT)), pts
 
 
@@ -69,6 +70,29 @@ def test_open_cage_escapes_through_the_open_face():
     ps = cage(open_face=(0, 1.0))
     clearance = E.psi_sphere(ps.spheres, ps.sphere_radii, moved).min()
     assert float(clearance) >= -1e-5  # the escape is collision-free
+
+
+def test_contact_tol_near_contacts_block_as_touching_ones_do():
+    """A cage 1 mm off every face: with c = 0 (the paper) the cube moves freely within the gap;
+    with c = 2 mm the near-contacts block every motion, and an open face still lets it out."""
+    loose = cage(gap=1e-3)
+    free, pts = attack(loose)
+    assert float(free.norm[0]) > 4e-3
+    held, _ = attack(loose, contact_tol=2e-3)
+    assert bool(held.feasible[0]) and float(held.norm[0]) < 1e-3
+    out, _ = attack(cage(open_face=(0, 1.0), gap=1e-3), contact_tol=2e-3)
+    assert float(out.norm[0]) > 4e-3 and float(out.delta[0][3]) > 1e-3
+    # no primitive ends below its floor: its nominal clearance capped at c
+    ps = cage(open_face=(0, 1.0), gap=1e-3)
+    moved = move_object(pts, torch.zeros(1, 3, dtype=DT), out.delta)
+    floor = E.psi_sphere(ps.spheres, ps.sphere_radii, pts).amin(-1).clamp_max(2e-3)  # (1, K)
+    assert torch.allclose(floor, torch.full_like(floor, 1e-3))
+    assert float((E.psi_sphere(ps.spheres, ps.sphere_radii, moved).amin(-1) - floor).min()) >= -1e-5
+
+
+def test_contact_tol_must_be_non_negative():
+    with pytest.raises(ValueError, match="contact_tol"):
+        Player2(EPS, contact_tol=-1e-3)
 
 
 def test_escape_respects_the_box():
@@ -155,6 +179,13 @@ def test_player1_escape_term_semantics(barrett):
     assert float(p1.escape_violation(ps, pts, centre, away)) > 0.0
     # zero twist: nothing to block
     assert float(p1.escape_violation(ps, pts, centre, torch.zeros(1, 6, dtype=DT))) == 0.0
+    # with contact_tol c = 2 mm the point is a near-contact: moving it 0.5 mm closer blocks the
+    # escape without penetration; moving it away does not (the paper's c = 0 blocks neither)
+    closer = toward / 4
+    assert float(p1.escape_violation(ps, pts, centre, closer)) > 0.0
+    p1c = Player1(barrett, contact_tol=2e-3)
+    assert float(p1c.escape_violation(ps, pts, centre, closer)) == 0.0
+    assert float(p1c.escape_violation(ps, pts, centre, away)) > 0.0
 
 
 def test_player1_nominal_constraint_is_per_pair(barrett):
@@ -240,14 +271,16 @@ def test_J_active_equals_J():
     assert torch.allclose(torch.autograd.grad(a.sum(), c)[0], torch.autograd.grad(b.sum(), c)[0], atol=1e-12)
 
 
-@pytest.mark.parametrize("escape_min,axis_push", [("hard", 0.0), ("smooth", 0.0), ("hard", 1.0)])
-def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push):
+@pytest.mark.parametrize("escape_min,axis_push,contact_tol", [("hard", 0.0, 0.0), ("smooth", 0.0, 0.0),
+                                                               ("hard", 1.0, 0.0), ("hard", 0.0, 3e-3),
+                                                               ("smooth", 0.0, 3e-3)])
+def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push, contact_tol):
     """The sparse evaluation (graphs over penetrating pairs, escape min over the points that can
     hold it) gives Player 1 the same terms and gradient as the dense one."""
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(escape_min=escape_min, p1_axis_push=axis_push))
+    s = GraspSolver(barrett, GraspSolverCfg(escape_min=escape_min, p1_axis_push=axis_push, contact_tol=contact_tol))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(2)
@@ -266,6 +299,30 @@ def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push):
     for k in ga:
         assert torch.allclose(ga[k], gb[k], atol=1e-12), k
     assert torch.allclose(da, db, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("with_floor", [False, True])
+def test_player2_sparse_violation_equals_dense(with_floor):
+    """Player 2's violations and their gradient, sparse against dense, with and without the
+    floors of contact_tol, at twists that make some pairs violate."""
+    ps = cage(open_face=(0, 1.0), gap=1e-3)
+    pts = cube_grid()[None].expand(8, -1, -1)
+    gen = torch.Generator().manual_seed(4)
+    delta = (torch.rand(8, 6, generator=gen, dtype=DT) * 2 - 1) * torch.tensor(EPS, dtype=DT)
+    floor = None
+    if with_floor:
+        nominal = E.psi_sphere(ps.spheres, ps.sphere_radii, pts[:1])  # (1, K, N)
+        floor = nominal.amin(-1, keepdim=True).clamp_max(2e-3).expand(8, -1, pts.shape[1]).flatten(1)
+    out = []
+    for sparse in (True, False):
+        d = delta.clone().requires_grad_(True)
+        moved = move_object(pts, torch.zeros(8, 3, dtype=DT), d)
+        g = Player2(EPS, sparse=sparse).violation(ps.spheres.expand(8, -1, -1), ps.sphere_radii,
+                                                  ps.foci.expand(8, -1, -1, -1), ps.ellipsoid_radii, moved, floor)
+        out.append((g.detach(), torch.autograd.grad((g * g).sum() + g.sum(), d)[0]))
+    assert float(out[0][0].max()) > 0
+    assert torch.allclose(out[0][0], out[1][0], atol=1e-14)
+    assert torch.allclose(out[0][1], out[1][1], rtol=1e-9, atol=1e-12)
 
 
 def test_player2_sparse_equals_dense():
@@ -292,14 +349,15 @@ def test_player2_candidates_are_sorted_feasible_escapes():
         assert float(E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)) >= -1e-5
 
 
-def test_restricted_escape_min_is_conservative(barrett):
+@pytest.mark.parametrize("contact_tol", [0.0, 3e-3])
+def test_restricted_escape_min_is_conservative(barrett, contact_tol):
     """Player 1's inner solves take each escape's min over the closest points only: that min is
     never below the exact one (an escape it counts as blocked is blocked), and with k = N it is
     the exact one."""
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg())
+    s = GraspSolver(barrett, GraspSolverCfg(contact_tol=contact_tol))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(3)
