@@ -475,14 +475,23 @@ class Player2:
             within c of the surface can be firm (the official code's ``min(d_orig, thr)`` is
             the same idea per pair, which also blocks sliding along a face: the cloud's next
             point comes within c).
+        confirm_starts: a sample whose largest escape found is below ``confirm_below`` (raw
+            |delta|), while its grasp is collision-free, is attacked once more with this many
+            other starts (another seed), and the larger escape is kept: a firm-grasp claim
+            then rests on ``starts + confirm_starts`` starts. 0: never.
     """
 
     def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 4, start_scale: float = 0.5,
                  seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True,
-                 contact_tol: float = 0.0):
+                 contact_tol: float = 0.0, confirm_starts: int = 0, confirm_below: float = 1e-3):
         if not contact_tol >= 0:
             raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
+        if confirm_starts < 0:
+            raise ValueError(f"confirm_starts must be >= 0, got {confirm_starts}")
         self.contact_tol = float(contact_tol)
+        self.confirm_starts = int(confirm_starts)  #: a sample whose escape comes out below
+        #: confirm_below (a firm-grasp claim) is attacked again with this many other starts; 0: never
+        self.confirm_below = float(confirm_below)
         self.eps = torch.as_tensor(eps, dtype=torch.float64)
         if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
             raise ValueError(f"eps must be 6 positive numbers (rad x3, m x3), got {eps!r}")
@@ -597,7 +606,34 @@ class Player2:
         order = score.argsort(dim=1, descending=True)
         cand = torch.where(feas.unsqueeze(-1), delta, torch.zeros_like(delta))
         cand = torch.gather(cand, 1, order.unsqueeze(-1).expand(-1, -1, 6))
-        return P2Result(delta=d, norm=d.norm(dim=1), normalised=(d / eps).norm(dim=1), feasible=any_feas,
-                        violation=viol[ar, best], fevals=res.fevals,
-                        mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best],
-                        candidates=cand)
+        out = P2Result(delta=d, norm=d.norm(dim=1), normalised=(d / eps).norm(dim=1), feasible=any_feas,
+                       violation=viol[ar, best], fevals=res.fevals,
+                       mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best],
+                       candidates=cand)
+        if self.confirm_starts:
+            self._confirm(ps, points, centre, out)
+        return out
+
+    def _confirm(self, ps: PointSet, points: Tensor, centre: Tensor, out: P2Result) -> None:
+        """Attack the firm-grasp claims of ``out`` again with ``confirm_starts`` other starts,
+        in place (points: the pruned ones). Claims: an escape below confirm_below on a grasp with
+        a collision-free answer (a feasible start, or delta = 0 under contact_tol)."""
+        claim = torch.nonzero(out.feasible & (out.norm < self.confirm_below)).flatten()
+        if claim.numel() == 0:
+            return
+        sub = PointSet(ps.spheres[claim], ps.sphere_radii, ps.foci[claim], ps.ellipsoid_radii,
+                       ps.contacts[claim], ps.contact_radii)
+        again = Player2(self.eps, self.settings, starts=self.confirm_starts, start_scale=self.start_scale,
+                        seed=self.seed + 1, objective_weight=self.objective_weight, sparse=self.sparse,
+                        contact_tol=self.contact_tol)
+        r = again.solve(None, sub, points[claim], centre[claim] if centre.dim() == 2 else centre, prune=False)
+        take = r.feasible & (r.norm > out.norm[claim])
+        i, j = claim[take], torch.nonzero(take).flatten()
+        out.delta[i], out.norm[i], out.normalised[i] = r.delta[j], r.norm[j], r.normalised[j]
+        out.violation[i], out.mu_norm[i], out.rho[i] = r.violation[j], r.mu_norm[j], r.rho[j]
+        out.feasible[claim] |= r.feasible
+        if out.candidates is not None and i.numel():
+            k = min(out.candidates.shape[1], r.candidates.shape[1])
+            out.candidates[i] = 0.0
+            out.candidates[i, :k] = r.candidates[j, :k]
+        out.fevals += r.fevals

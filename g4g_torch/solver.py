@@ -59,6 +59,8 @@ class GraspSolverCfg:
     #: cube_small, cylinder_can, mug; experiments/p2_starts.py): the median escape found was
     #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
     #: 39 / 60 / 68 / 117 / 792 ms per grasp.
+    p2_confirm_starts: int = 0  #: Player 2 attacks a firm-grasp claim (its escape below ibr_eps
+    #: on a collision-free grasp) once more with this many other starts before the game accepts it
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
     p1_block_candidates: int = 1  #: escapes per round Player 1 blocks (Player 2's best start only: 1)
     p1_escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
@@ -109,6 +111,10 @@ class GraspSolverCfg:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
         if int(self.interior_points) < 0:
             raise ValueError(f"interior_points must be >= 0, got {self.interior_points!r}")
+        if int(self.p2_confirm_starts) < 0:
+            raise ValueError(f"p2_confirm_starts must be >= 0, got {self.p2_confirm_starts!r}")
+        if not float(self.contact_tol) >= 0:
+            raise ValueError(f"contact_tol must be >= 0 (m), got {self.contact_tol!r}")
 
     @property
     def eps(self):
@@ -189,7 +195,8 @@ class GraspSolver:
                                rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start,
                                contact_tol=self.cfg.contact_tol)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
-                               contact_tol=self.cfg.contact_tol)
+                               contact_tol=self.cfg.contact_tol, confirm_starts=self.cfg.p2_confirm_starts,
+                               confirm_below=self.cfg.ibr_eps)
 
     @property
     def dtype(self):

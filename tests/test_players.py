@@ -417,3 +417,19 @@ def test_player1_escape_margin_asks_for_penetration_beyond_player2s_tolerance(ba
     assert float(p1.escape_violation(ps, pts, centre, toward)) == 0.0
     p1.escape_margin = 1e-4
     assert abs(float(p1.escape_violation(ps, pts, centre, toward)) - 5e-5) < 1e-9
+
+
+def test_player2_confirms_a_firm_grasp_claim_with_more_starts():
+    """A single start that ends in collision claims 'no escape' on a grasp with an open face (under
+    contact_tol, delta = 0 is then the answer); the confirmation attack finds the way out, and
+    leaves a true claim (the closed cage) standing."""
+    loose_open = cage(open_face=(0, 1.0), gap=1e-3)
+    pts = cube_grid()[None]
+    zero = torch.zeros(1, 3, dtype=DT)
+    weak = Player2(EPS, ALSettings(max_outer=1, inner_iters=1), starts=1, contact_tol=2e-3)
+    claim = weak.solve(None, loose_open, pts, zero)
+    assert bool(claim.feasible[0]) and float(claim.norm[0]) < 1e-3  # the weak attack found nothing
+    Player2(EPS, starts=1, contact_tol=2e-3, confirm_starts=16)._confirm(loose_open, pts, zero, claim)
+    assert float(claim.norm[0]) > 4e-3 and float(claim.delta[0][3]) > 1e-3
+    held = Player2(EPS, starts=16, contact_tol=2e-3, confirm_starts=16).solve(None, cage(gap=1e-3), pts, zero)
+    assert bool(held.feasible[0]) and float(held.norm[0]) < 1e-3
