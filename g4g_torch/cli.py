@@ -165,6 +165,8 @@ def cmd_grasp(args) -> int:
     threads = _set_threads(args.threads)
     if args.num < 1:
         raise ValueError(f"--num must be >= 1, got {args.num}")
+    if args.certify_contact_tol is not None and not args.certify_contact_tol >= 0:
+        raise ValueError(f"--certify-contact-tol must be >= 0 (m), got {args.certify_contact_tol}")
     obj = load_object(args.object, scale=args.scale)
     cfg = _solver_cfg(args)
     solver = GraspSolver(args.robot, cfg)
@@ -178,10 +180,12 @@ def cmd_grasp(args) -> int:
     if logger_cb is not None:
         logger_cb.close()
     escape = None
+    cert_tol = cfg.contact_tol if args.certify_contact_tol is None else args.certify_contact_tol
     if args.certify_starts > 0:
-        escape = certify(solver.hand, res, starts=args.certify_starts, contact_tol=cfg.contact_tol).numpy()
+        escape = certify(solver.hand, res, starts=args.certify_starts, contact_tol=cert_tol).numpy()
     if args.out:
-        save_grasps(args.out, res, solver.hand, obj, cfg, escape=escape, version=__version__)
+        save_grasps(args.out, res, solver.hand, obj, cfg, escape=escape, version=__version__,
+                    escape_contact_tol=cert_tol)
         logger.info("wrote %s", args.out)
     def finite(x):
         return float(x) if np.isfinite(x) else None  # JSON has no infinity: null
@@ -192,7 +196,7 @@ def cmd_grasp(args) -> int:
         "grasps_per_second": res.num / res.seconds, "seconds_per_grasp": res.seconds / res.num,
         "escape_median": None if escape is None else finite(np.median(escape)),
         "firm_fraction": None if escape is None else float(np.mean(escape < cfg.ibr_eps)),
-        "certificate_contact_tol": None if escape is None else cfg.contact_tol,
+        "certificate_contact_tol": None if escape is None else cert_tol,
         "stuck": None if escape is None else int(np.sum(~np.isfinite(escape))),
         "samples": [{"root_pose": res.root_pos[i].tolist() + res.root_quat[i].tolist(),
                      "joint_angles": res.joint_dict(i), "status": res.status[i],
@@ -366,8 +370,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--out", default=None, help="write the grasps to this .npz (pickle-free)")
     g.add_argument("--tensorboard", default=None, help="log the game to this TensorBoard folder")
     g.add_argument("--certify-starts", type=int, default=64,
-                   help="start twists of the firm-grasp certificate (0: skip it); it uses the "
-                        "solver's contact_tol")
+                   help="start twists of the firm-grasp certificate (0: skip it)")
+    g.add_argument("--certify-contact-tol", type=float, default=None, metavar="M",
+                   help="the certificate's contact tolerance in m (default: the solver's contact_tol, "
+                        "0 unless set): contacts within it of the object block escapes")
     g.set_defaults(func=cmd_grasp)
 
     b = sub.add_parser("bench", help="time the solver at its default settings")

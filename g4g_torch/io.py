@@ -32,8 +32,10 @@ def atomic_savez(path, arrays: Dict[str, np.ndarray]):
             os.remove(tmp)
 
 
-def save_grasps(path, result, hand, obj, cfg, escape: Optional[np.ndarray] = None, version: str = ""):
-    """Save a :class:`~g4g_torch.solver.GraspResult` with its scene description."""
+def save_grasps(path, result, hand, obj, cfg, escape: Optional[np.ndarray] = None, version: str = "",
+                escape_contact_tol: float = 0.0):
+    """Save a :class:`~g4g_torch.solver.GraspResult` with its scene description (``escape``: the
+    certificate's escapes, made with contact tolerance ``escape_contact_tol`` m)."""
     from dataclasses import asdict
 
     B = result.num
@@ -69,6 +71,7 @@ def save_grasps(path, result, hand, obj, cfg, escape: Optional[np.ndarray] = Non
         "violation_nominal": result.violation["nominal"].numpy(),
         "violation_self": result.violation["self"].numpy(),
         "escape": (np.full(B, np.nan) if escape is None else np.asarray(escape, dtype=np.float64)),
+        "escape_contact_tol": np.array(float(escape_contact_tol)),
         "seconds": np.array(float(result.seconds)),
     }
     atomic_savez(path, arrays)

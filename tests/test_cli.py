@@ -82,6 +82,21 @@ def test_bad_config_is_a_clear_error(tmp_path):
 FAST = ["--points", "64", "--p2-starts", "4", "--rounds", "2"]
 
 
+def test_grasp_certificate_contact_tol(tmp_path):
+    import numpy as np
+
+    out = tmp_path / "g.npz"
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "2", "--seed", "1", *FAST,
+            "--certify-starts", "4", "--certify-contact-tol", "0.003", "--out", str(out), "--json")
+    doc = json.loads(r.stdout)
+    assert doc["certificate_contact_tol"] == 0.003
+    with np.load(out, allow_pickle=False) as z:
+        assert float(z["escape_contact_tol"]) == 0.003 and z["escape"].shape == (2,)
+    bad = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--certify-contact-tol", "-1",
+              check=False)
+    assert bad.returncode != 0 and "--certify-contact-tol" in bad.stderr
+
+
 def test_grasp_json_npz_and_tensorboard(tmp_path):
     import numpy as np
 
@@ -99,7 +114,7 @@ def test_grasp_json_npz_and_tensorboard(tmp_path):
         assert z["qpos"].shape == (2, 15) and list(z["qpos_layout"][:3]) == ["root_x", "root_y", "root_z"]
         assert list(z["joint_names"]) == list(s0["joint_angles"])
         assert int(z["points_seed"]) == 1 and z["object_pose"].shape == (4, 4)
-        assert z["escape"].shape == (2,)
+        assert z["escape"].shape == (2,) and float(z["escape_contact_tol"]) == 0.0
     # TensorBoard scalars read back
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
