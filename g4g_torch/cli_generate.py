@@ -50,7 +50,8 @@ def cmd_generate(args) -> int:
     cfg = GenerateConfig(robot=args.robot, objects=args.objects, grasps_per_object=args.grasps_per_object,
                          batch_size=args.batch_size, seed=args.seed, method=args.method, label_sim=args.label_sim,
                          format=args.format, store_points=args.store_points, scale=args.scale, solver=solver,
-                         device=args.device, sim=_parse_options(args.sim, "--sim"))
+                         device=args.device, sim=_parse_options(args.sim, "--sim"),
+                         certify_starts=args.certify_starts, certify_contact_tol=args.certify_contact_tol)
     shard = _parse_shard(args.shard) if args.shard else None
     try:
         res = generate(cfg, args.out, shard=shard, resume=args.resume, ray_address=args.ray,
@@ -88,6 +89,10 @@ def register(subparsers):
     p.add_argument("--resume", action="store_true", help="continue the run in --out (same config)")
     p.add_argument("--format", choices=["npz", "hdf5"], default="npz")
     p.add_argument("--store-points", action="store_true", help="also store each grasp's object point cloud")
+    p.add_argument("--certify-starts", type=int, default=0,
+                   help="label each grasp with the firm-grasp certificate, this many Player 2 starts (0: no)")
+    p.add_argument("--certify-contact-tol", type=float, default=0.0, metavar="M",
+                   help="the certificate's contact tolerance in m (0: the paper's touching contacts)")
     p.add_argument("--scale", type=float, default=1.0, help="scale of mesh files (to metres)")
     p.add_argument("--device", default="cpu", help="cpu or cuda")
     p.add_argument("--points", type=int, default=None, help="object points per grasp (default 512)")

@@ -50,7 +50,8 @@ class GraspDataset(Dataset):
         ``pregrasp_qpos`` / ``squeeze_qpos`` (7+M,) (NaN where missing), ``object_points`` (N, 3),
         ``J`` (), ``escape`` () |delta| (NaN for player1), ``penetration`` (), ``success`` ()
         1 / 0 by the simulation's chosen protocol (D(R,O)'s by default), NaN where not labelled,
-        ``success_strict`` () likewise by the strict protocol, ``status`` () int (:data:`STATUS_CODES`), ``object_index`` ()
+        ``success_strict`` () likewise by the strict protocol, ``certificate_escape`` () the
+        firm-grasp certificate's escape (NaN where the run did not certify), ``status`` () int (:data:`STATUS_CODES`), ``object_index`` ()
         into :attr:`object_ids`, ``grasp_index`` () among the object's grasps.
 
     Attributes: ``joint_names``, ``qpos_layout``, ``robot``, ``object_ids``, ``files``.
@@ -68,7 +69,7 @@ class GraspDataset(Dataset):
         self._objects: Dict[tuple, object] = {}
         self._meta: List[Dict[str, np.ndarray]] = []
         cols: Dict[str, List[np.ndarray]] = {k: [] for k in _PER_SAMPLE + tuple(_LABELS) + (
-            "status", "grasp_index", "object_index", "file", "row")}
+            "certificate_escape", "status", "grasp_index", "object_index", "file", "row")}
         self.object_ids: List[str] = []
         self.joint_names = self.qpos_layout = self.robot = None
         for fi, f in enumerate(files):
@@ -89,6 +90,9 @@ class GraspDataset(Dataset):
             for k, key in _LABELS.items():
                 labelled = bool(d["sim_labelled"]) and key in d
                 cols[k].append(d[key].astype(np.float64) if labelled else np.full(B, np.nan))
+            certified = bool(d["certified"]) if "certified" in d else False
+            cols["certificate_escape"].append(d["certificate_escape"].astype(np.float64) if certified
+                                              else np.full(B, np.nan))
             cols["status"].append(np.array([STATUS_CODES.get(str(s), -1) for s in d["status"]], dtype=np.int64))
             cols["grasp_index"].append(d["grasp_index"].astype(np.int64))
             cols["object_index"].append(np.full(B, self.object_ids.index(oid), dtype=np.int64))
@@ -163,6 +167,7 @@ class GraspDataset(Dataset):
             "penetration": torch.tensor(d["violation_nominal"][i], dtype=dt),
             "success": torch.tensor(d["success"][i], dtype=dt),
             "success_strict": torch.tensor(d["success_strict"][i], dtype=dt),
+            "certificate_escape": torch.tensor(d["certificate_escape"][i], dtype=dt),
             "status": torch.tensor(d["status"][i]), "object_index": torch.tensor(d["object_index"][i]),
             "grasp_index": torch.tensor(d["grasp_index"][i]),
         }

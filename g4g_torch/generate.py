@@ -49,6 +49,11 @@ solve_seconds              wall time of the chunk's solve (a timing)
 sim_labelled               whether the sim_* keys are present
 sim_success (B,) bool, sim_success_dro, sim_success_strict, sim_displacement_m (B,),
 sim_penetration_m (B,), sim_rotation_deg (B,), sim_seconds   (only with ``label_sim``)
+certified                  whether the certificate keys below are present (``certify_starts`` > 0)
+certificate_escape (B,),   the firm-grasp certificate (:func:`g4g_torch.solver.certify_escapes`,
+certificate_escape_        ``certify_starts`` starts): the largest escape |delta| and |delta / eps|
+normalised (B,),           it found (inf for a stuck grasp; firm: escape < 1e-3), and the contact
+certificate_contact_tol    tolerance it used (m)
 store_points               whether the next key is present
 object_points (B, N, 3)    the clouds, only with ``store_points`` (else rebuilt from points_seed)
 =========================  =====================================================================
@@ -110,6 +115,8 @@ class GenerateConfig:
     solver: Dict[str, object] = field(default_factory=dict)  #: GraspSolverCfg fields besides method/device
     device: str = "cpu"
     sim: Dict[str, object] = field(default_factory=dict)  #: SimConfig fields
+    certify_starts: int = 0  #: label every grasp with the firm-grasp certificate (this many starts; 0: no)
+    certify_contact_tol: float = 0.0  #: the certificate's contact tolerance (m)
 
     def __post_init__(self):
         for k in ("grasps_per_object", "batch_size"):
@@ -122,6 +129,11 @@ class GenerateConfig:
             raise ValueError(f"method must be 'game' or 'player1', got {self.method!r}")
         if not (isinstance(self.scale, (int, float)) and math.isfinite(self.scale) and self.scale > 0):
             raise ValueError(f"scale must be a positive finite number, got {self.scale!r}")
+        if isinstance(self.certify_starts, bool) or not isinstance(self.certify_starts, (int, np.integer)) \
+                or self.certify_starts < 0:
+            raise ValueError(f"certify_starts must be an int >= 0, got {self.certify_starts!r}")
+        if not (isinstance(self.certify_contact_tol, (int, float)) and self.certify_contact_tol >= 0):
+            raise ValueError(f"certify_contact_tol must be a number >= 0 (m), got {self.certify_contact_tol!r}")
 
     def solver_cfg(self):
         """The :class:`~g4g_torch.solver.GraspSolverCfg` (unknown field: ValueError naming it)."""
@@ -525,6 +537,8 @@ def run_config(cfg: GenerateConfig, objects: Sequence[ObjectSpec], hand_config) 
         "store_points": bool(cfg.store_points),
         "file_format": cfg.format,
     }
+    if cfg.certify_starts:  # absent otherwise: runs without the label keep their hash
+        d["certify"] = {"starts": int(cfg.certify_starts), "contact_tol": float(cfg.certify_contact_tol)}
     return json.loads(json.dumps(d, default=str))
 
 
@@ -557,7 +571,7 @@ class _Job:
 
 
 def _chunk_arrays(job: _Job, hand, spec: ObjectSpec, obj, unit: WorkUnit, res, controls, sim_res,
-                  sim_seconds: float) -> Dict[str, np.ndarray]:
+                  sim_seconds: float, cert=None) -> Dict[str, np.ndarray]:
     B, M = res.num, len(res.joint_names)
     layout = ["root_x", "root_y", "root_z", "root_qw", "root_qx", "root_qy", "root_qz"] + list(res.joint_names)
     qpos = res.qpos.numpy().astype(np.float64)
@@ -597,6 +611,11 @@ def _chunk_arrays(job: _Job, hand, spec: ObjectSpec, obj, unit: WorkUnit, res, c
             if hasattr(sim_res, k):
                 a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=np.float64).reshape(B)
         a["sim_seconds"] = np.array(float(sim_seconds))
+    a["certified"] = np.array(cert is not None)
+    if cert is not None:
+        a["certificate_escape"] = cert[0].numpy().astype(np.float64)
+        a["certificate_escape_normalised"] = cert[1].numpy().astype(np.float64)
+        a["certificate_contact_tol"] = np.array(float(job.cfg.certify_contact_tol))
     a["store_points"] = np.array(bool(job.cfg.store_points))
     if job.cfg.store_points:
         a["object_points"] = res.object_points.numpy().astype(np.float32)
@@ -676,7 +695,12 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
                     if progress:
                         progress(unit.size, spec.id)
                     continue
-            arrays = _chunk_arrays(job, solver.hand, spec, obj, unit, res, controls, sim_res, sim_s)
+            cert = None
+            if cfg.certify_starts:
+                from .solver import certify_escapes
+
+                cert = certify_escapes(solver.hand, res, starts=cfg.certify_starts, contact_tol=cfg.certify_contact_tol)
+            arrays = _chunk_arrays(job, solver.hand, spec, obj, unit, res, controls, sim_res, sim_s, cert)
             write_chunk(path, arrays, cfg.format)
             stats["units_written"] += 1
             stats["grasps_written"] += res.num

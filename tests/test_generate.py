@@ -276,3 +276,28 @@ def test_cmap_folder_and_list(reference_dir, tmp_path):
     assert r.units_done == 1 and r.objects_failed == 0
     d = read_chunk(chunk_files(tmp_path / "o")[0])
     assert str(d["object_id"]) == listed[0] and str(d["object_relpath"]).startswith(listed[0].split("+")[0] + "/")
+
+
+def test_certificate_label(base_run, tmp_path):
+    """certify_starts > 0 labels every grasp with the certificate's escape; runs without it keep
+    their config (and hash), and the dataset reads the label (NaN where a run did not certify)."""
+    from g4g_torch.data import GraspDataset
+
+    out = tmp_path / "cert"
+    run(out, cfg(objects="cube_small", grasps_per_object=2, certify_starts=4, certify_contact_tol=0.003))
+    d = read_chunk(out / "grasps/cube_small/chunk_00000.npz")
+    assert bool(d["certified"]) and float(d["certificate_contact_tol"]) == 0.003
+    esc, esc_n = d["certificate_escape"], d["certificate_escape_normalised"]
+    assert esc.shape == esc_n.shape == (2,)
+    finite = np.isfinite(esc)
+    assert np.all((esc[finite] >= 0) & (esc[finite] <= 0.0194 + 1e-9)) and np.all(esc_n[finite] <= 6 ** 0.5 + 1e-9)
+    assert json.loads((out / "config.json").read_text())["config"]["certify"] == {"starts": 4, "contact_tol": 0.003}
+    assert "certify" not in json.loads((base_run[0] / "config.json").read_text())["config"]
+    assert not bool(read_chunk(chunk_files(base_run[0])[0])["certified"])
+    ds = GraspDataset(out, points=False)
+    assert np.array_equal(np.array([float(ds[i]["certificate_escape"]) for i in range(2)]), esc.astype(np.float32))
+    assert np.isnan(float(GraspDataset(base_run[0], points=False)[0]["certificate_escape"]))
+    with pytest.raises(ValueError, match="certify_starts"):
+        cfg(certify_starts=-1)
+    with pytest.raises(ValueError, match="certify_contact_tol"):
+        cfg(certify_contact_tol=-0.001)
