@@ -166,6 +166,37 @@ def test_force_sweep_quick_reuses_compare_grasps(compare_run, mesh_folder, tmp_p
     assert set(s["sweeps"]["force"]["barrett"]) == {"game", "player1"}
 
 
+def test_certify_run_joins_the_certificate_with_the_simulation(compare_run, tmp_path):
+    """certify_run.py attacks every grasp of a compare run and joins the escapes with its
+    simulation outcomes; a grasp's escape equals a direct certify_escapes on its scene."""
+    from types import SimpleNamespace
+
+    import torch
+
+    from g4g_torch.io import load_scene
+    from g4g_torch.solver import certify_escapes
+
+    _, cmp_out = compare_run
+    R = _module("certify_run")
+    out = tmp_path / "cert"
+    assert R.main(["--run", str(cmp_out), "--contact-tols", "0,0.003", "--starts", "2", "--out", str(out)]) == 0
+    rows, cmp_rows = read_csv(out / "certificate.csv"), read_csv(cmp_out / "grasps.csv")
+    assert len(rows) == len(cmp_rows)
+    r0 = cmp_rows[-1]
+    data, hand, _, clouds = load_scene(cmp_out / r0["grasp_file"])
+    res = SimpleNamespace(root_pos=torch.as_tensor(data["root_pos"]), root_quat=torch.as_tensor(data["root_quat"]),
+                          joint_angles=torch.as_tensor(data["joint_angles"]), object_points=clouds)
+    esc, _ = certify_escapes(hand, res, starts=2, contact_tol=0.003)
+    row = [r for r in rows if (r["method"], r["object"], r["grasp"]) == (r0["method"], r0["object"], r0["grasp"])]
+    assert len(row) == 1 and float(row[0]["escape_c3mm"]) == float(esc[int(r0["grasp_index"])])
+    assert row[0]["success_dro"] == r0["success_dro"]
+    s = json.loads((out / "certificate_summary.json").read_text())
+    for v in s["results"].values():
+        assert set(v) == {"c0mm", "c3mm"} and all(0.0 <= c["firm_fraction"] <= 1.0 for c in v.values())
+    with pytest.raises(SystemExit, match="grasps.csv"):
+        R.main(["--run", str(tmp_path / "nowhere")])
+
+
 def test_force_sweep_solves_when_no_grasps_given(mesh_folder, tmp_path):
     S = _module("force_sweep")
     out = tmp_path / "sweep_solved"
