@@ -38,6 +38,7 @@ def main(argv=None) -> int:
     ap.add_argument("--contact-tols", default="0,0.003", help="the certificate's contact tolerances (m)")
     ap.add_argument("--starts", type=int, default=32, help="Player 2's starts per grasp")
     ap.add_argument("--out", default=None, help="output folder (default: --run)")
+    ap.add_argument("--hands", default=None, help="only these hands (comma-separated; default: all)")
     args = ap.parse_args(argv)
     torch.set_num_threads(1)
     run = Path(args.run)
@@ -54,6 +55,12 @@ def main(argv=None) -> int:
     need = {"hand", "method", "object", "status", "success_dro", "success_strict", "grasp_file", "grasp_index"}
     if not rows or need - set(rows[0]):
         raise SystemExit(f"{table}: no rows, or missing columns {sorted(need - set(rows[0] if rows else []))}")
+    if args.hands:
+        hands = set(args.hands.split(","))
+        unknown = hands - {r["hand"] for r in rows}
+        if unknown:
+            raise SystemExit(f"--hands: {sorted(unknown)} not in {table}")
+        rows = [r for r in rows if r["hand"] in hands]
     by_file = defaultdict(list)
     for r in rows:
         by_file[r["grasp_file"]].append(r)

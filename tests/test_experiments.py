@@ -195,6 +195,8 @@ def test_certify_run_joins_the_certificate_with_the_simulation(compare_run, tmp_
         assert set(v) == {"c0mm", "c3mm"} and all(0.0 <= c["firm_fraction"] <= 1.0 for c in v.values())
     with pytest.raises(SystemExit, match="grasps.csv"):
         R.main(["--run", str(tmp_path / "nowhere")])
+    with pytest.raises(SystemExit, match="--hands"):
+        R.main(["--run", str(cmp_out), "--hands", "nohand", "--out", str(out)])
 
 
 def test_force_sweep_solves_when_no_grasps_given(mesh_folder, tmp_path):
