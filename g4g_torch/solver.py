@@ -86,10 +86,12 @@ class GraspSolverCfg:
     #: (barrett / allegro / shadow / leap)
     p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
     p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
-    contact_tol: float = 0.0  #: c (m of clearance): Player 2's twist is collision-free when every
-    #: pair's clearance stays >= min(psi(I), c), and Player 1 blocks an escape by taking some pair
-    #: below that (the official code's min(d_orig, thr)); 0: >= 0, the paper's phi >= 0. With
-    #: c > 0 contacts within c of the surface block motions as touching ones do
+    contact_tol: float = 0.0  #: c (m of clearance): Player 2's twist is collision-free when each
+    #: primitive's clearance to the moved object stays >= min(its clearance to the nominal one, c),
+    #: and Player 1 blocks an escape by taking some primitive below that (the official code's
+    #: min(d_orig, thr), per primitive); 0: >= 0, the paper's phi >= 0. With c > 0 contacts within
+    #: c of the surface block motions as touching ones do. Measured (README, "Near-contacts"): at
+    #: c = 3 mm the firm label predicts success in simulation, but the overall success is not higher
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
