@@ -13,17 +13,17 @@ with the run's ``grasps.csv``. Writes into the run folder (or ``--out``):
 - ``certificate_summary.json``: per hand, method and c, the firm fraction and each protocol's
   success among the firm grasps and among the others.
 
-Resumable per grasp file is not needed (a run of 400 grasps certifies in minutes); the outputs are
-written atomically.
+The outputs are written atomically.
 """
 import argparse
-import csv
 import json
-import os
 import sys
 from collections import defaultdict
 from pathlib import Path
 from types import SimpleNamespace
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import compare as C  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -51,7 +51,7 @@ def main(argv=None) -> int:
         raise SystemExit(f"--contact-tols: not a list of numbers: {args.contact_tols!r}") from None
     if any(t < 0 for t in tols) or args.starts < 1:
         raise SystemExit("--contact-tols must be >= 0 and --starts >= 1")
-    rows = list(csv.DictReader(open(table)))
+    rows = C.read_csv(table)
     need = {"hand", "method", "object", "status", "success_dro", "success_strict", "grasp_file", "grasp_index"}
     if not rows or need - set(rows[0]):
         raise SystemExit(f"{table}: no rows, or missing columns {sorted(need - set(rows[0] if rows else []))}")
@@ -85,13 +85,7 @@ def main(argv=None) -> int:
             out_rows.append(row)
         print(f"[{i + 1}/{len(by_file)}] {rel}", file=sys.stderr, flush=True)
     out = Path(args.out) if args.out else run
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / ".certificate.csv.tmp"
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(out_rows[0]))
-        w.writeheader()
-        w.writerows(out_rows)
-    os.replace(tmp, out / "certificate.csv")
+    C.atomic_write_text(out / "certificate.csv", C.csv_text(out_rows, list(out_rows[0])))
     summary = defaultdict(dict)
     for hm in sorted({(r["hand"], r["method"]) for r in out_rows}):
         sel = [r for r in out_rows if (r["hand"], r["method"]) == hm]
@@ -109,10 +103,9 @@ def main(argv=None) -> int:
                 "success_dro_firm": rate(firm, "success_dro"), "success_dro_others": rate(rest, "success_dro"),
                 "success_strict_firm": rate(firm, "success_strict"),
                 "success_strict_others": rate(rest, "success_strict")}
-    tmp = out / ".certificate_summary.json.tmp"
-    tmp.write_text(json.dumps({"run": run.name, "starts": args.starts, "contact_tols": tols,
-                               "results": summary}, indent=2))
-    os.replace(tmp, out / "certificate_summary.json")
+    C.atomic_write_text(out / "certificate_summary.json",
+                        json.dumps({"run": run.name, "starts": args.starts, "contact_tols": tols,
+                                    "results": summary}, indent=2))
     print("| hand / method | c (mm) | firm | median |δ/ε| | dro firm / others | strict firm / others |")
     print("| --- | --- | --- | --- | --- | --- |")
     pct = lambda x: "–" if x is None else f"{100 * x:.0f}"  # noqa: E731

@@ -317,13 +317,13 @@ class Player1:
         return torch.stack(out, dim=1)
 
     def escape_violation_restricted(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
-                                    cand: Tensor) -> Tensor:
+                                    cand: Tensor, dense: Optional[Tensor] = None) -> Tensor:
         """:meth:`escape_violation` with each escape's min over the points ``cand`` (B, E*F, k)
-        only: (B, E*F), never below the exact violation."""
+        only: (B, E*F), never below the exact violation. ``dense``: as in :meth:`floors`."""
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         smooth = self.smooth_tau if self.escape_min == "smooth" else None
-        floor = self.floors(ps, points)
+        floor = self.floors(ps, points, dense)
         out, i = [], 0
         for e in range(delta.shape[1]):
             d = delta[:, e]
@@ -427,8 +427,12 @@ class Player1:
             P = points[idx]
             Ps = self._surface(P)
             f = E.J_active(ps.contacts, ps.contact_radii, Ps) if self.sparse else E.J(ps.contacts, ps.contact_radii, Ps)
-            nominal = _collision_violation(ps, P, self.sparse, self.axis_push)
-            esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
+            dense = None  # the nominal psi without a graph, once for the nominal terms and the floors
+            if self.sparse:
+                with torch.no_grad():
+                    dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, P)
+            nominal = _collision_violation(ps, P, self.sparse, self.axis_push, dense)
+            esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx], dense)
             return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
 
         return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
@@ -631,7 +635,6 @@ class Player2:
         i, j = claim[take], torch.nonzero(take).flatten()
         out.delta[i], out.norm[i], out.normalised[i] = r.delta[j], r.norm[j], r.normalised[j]
         out.violation[i], out.mu_norm[i], out.rho[i] = r.violation[j], r.mu_norm[j], r.rho[j]
-        out.feasible[claim] |= r.feasible
         if out.candidates is not None and i.numel():
             k = min(out.candidates.shape[1], r.candidates.shape[1])
             out.candidates[i] = 0.0
