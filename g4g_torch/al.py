@@ -23,7 +23,7 @@ from typing import Callable, Optional, Tuple
 import torch
 from torch import Tensor
 
-__all__ = ["ALSettings", "ALResult", "augmented_lagrangian"]
+__all__ = ["ALSettings", "ALResult", "SparseViolations", "augmented_lagrangian"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,22 @@ class ALResult:
     rescued: int = 0  #: samples that a second, stiffer solve replaced (Player 1's rescue)
 
 
+@dataclass
+class SparseViolations:
+    """Violations g (b, P) >= 0 given by their nonzero entries, for an inner stand-in.
+
+    Columns ``[0, P - tail.shape[1])`` are zero except at the entries ``(rows, cols)``, which
+    hold ``values`` (an entry listed twice counts twice: list each once); the last
+    ``tail.shape[1]`` columns are the dense ``tail``. The penalty of L_rho then costs O(S)
+    instead of O(b P), with the same value and gradient as the dense g.
+    """
+
+    rows: Tensor  #: (S,) long, sample of each entry (into the stand-in's sub-batch)
+    cols: Tensor  #: (S,) long, column of each entry
+    values: Tensor  #: (S,) the violations there
+    tail: Tensor  #: (b, P_tail) dense trailing columns
+
+
 ObjectiveFn = Callable[[Tensor, Tensor], Tuple[Tensor, Tensor]]
 
 
@@ -84,8 +100,9 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
         active: (B,) bool, samples to solve (others are returned unchanged).
         f_min: a known lower bound of f (0 for J); a sample that starts feasible at f = f_min
             has nothing to do and is skipped.
-        fn_inner: a cheaper stand-in for ``fn`` inside the inner solves (same shapes); the
-            multipliers, violations and stop tests always use ``fn``.
+        fn_inner: a cheaper stand-in for ``fn`` inside the inner solves (same shapes, or its g
+            as :class:`SparseViolations`); the multipliers, violations and stop tests always
+            use ``fn``.
         on_outer: called with (w (b, D), idx (b,)) before each inner solve, e.g. to refresh
             what ``fn_inner`` restricts itself to.
         mu0: (B, P') initial multipliers of the first P' <= P constraints (the rest, and all
@@ -141,8 +158,14 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             nonlocal fevals
             opt.zero_grad()
             f, g = inner(w, idx)
-            g = g * cs
-            loss = (f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)).sum()
+            if isinstance(g, SparseViolations):
+                v, t = g.values * cs, g.tail * cs
+                head = P - t.shape[1]
+                loss = (f.sum() + (mu_k[g.rows, g.cols] * v + 0.5 * rho_k[g.rows] * v * v).sum()
+                        + ((mu_k[:, head:] * t).sum(1) + 0.5 * rho_k * (t * t).sum(1)).sum())
+            else:
+                g = g * cs
+                loss = (f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)).sum()
             loss.backward()
             fevals += 1
             return loss

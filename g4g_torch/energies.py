@@ -46,6 +46,7 @@ __all__ = [
     "psi_ellipsoid",
     "psi",
     "psi_active",
+    "psi_selected",
     "select_penetrating",
     "select_min",
     "select_smooth_min",
@@ -98,11 +99,15 @@ def _batched_points(points: Tensor, batch: int) -> Tensor:
 def _distances(a: Tensor, b: Tensor) -> Tensor:
     """Pairwise safe distances: a (B, M, 3), b (B, N, 3) -> (B, M, N).
 
-    Computed as ``sqrt(|a|^2 + |b|^2 - 2 a.b)`` with one batched matmul and the same clamp as
-    :func:`safe_norm`: about ten times faster than norms of the (B, M, N, 3) differences on a
-    CPU. In float64 the cancellation error is far below a micrometre at hand scales.
+    Computed as ``sqrt(|a|^2 + |b|^2 - 2 a.b)`` with one fused batched matmul (``baddbmm``) and
+    the same clamp as :func:`safe_norm`: about ten times faster than norms of the (B, M, N, 3)
+    differences on a CPU. In float64 the cancellation error is far below a micrometre at hand
+    scales. (The squared norms are matrix-vector products: a sum over a last dimension of 3 and
+    elementwise arithmetic on the transposed layout of a bmm's output are several times slower.)
     """
-    sq = (a * a).sum(-1).unsqueeze(-1) + (b * b).sum(-1).unsqueeze(-2) - 2.0 * (a @ b.transpose(-1, -2))
+    ones = torch.ones(a.shape[-1], dtype=a.dtype, device=a.device)
+    sq = torch.baddbmm(((a * a) @ ones).unsqueeze(-1) + ((b * b) @ ones).unsqueeze(-2), a, b.transpose(-1, -2),
+                       alpha=-2.0)
     return torch.sqrt(sq.clamp_min(torch.finfo(sq.dtype).tiny))
 
 
@@ -294,6 +299,32 @@ def psi_active(
     Returns:
         (B, K*N + L*N), laid out as :func:`psi`.
     """
+    b, p, vals, dense = psi_selected(centres, sphere_radii, foci, ellipsoid_radii, points, select, dense, axis_push)
+    if b.numel() == 0:
+        return dense
+    return dense.index_put((b, p), vals)
+
+
+def psi_selected(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+    select,
+    dense: Optional[Tensor] = None,
+    axis_push: float = 0.0,
+):
+    """The pairs that ``select`` picks, evaluated exactly with autograd (the sparse form of
+    :func:`psi_active`).
+
+    Args: as in :func:`psi_active`.
+
+    Returns:
+        ``(b, p, values, dense)``: the picked pairs' samples (S,) and columns (S,) in the layout
+        of :func:`psi`, their clearances (S,) with a graph, and the values of all pairs
+        (B, K*N + L*N) without one.
+    """
     B = points.shape[0] if points.dim() == 3 else (centres if centres is not None else foci).shape[0]
     points = _batched_points(points, B)
     N = points.shape[1]
@@ -304,10 +335,10 @@ def psi_active(
         mask = select(dense)
     b, p = mask.nonzero(as_tuple=True)
     if b.numel() == 0:
-        return dense
+        return b, p, dense.new_zeros(0), dense
     vals = _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points, b, torch.div(p, N, rounding_mode="floor"),
                    p % N, axis_push)
-    return dense.index_put((b, p), vals)
+    return b, p, vals, dense
 
 
 def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:

@@ -35,8 +35,9 @@ import torch
 from torch import Tensor
 
 from . import energies as E
-from .al import ALResult, ALSettings, augmented_lagrangian
+from .al import ALResult, ALSettings, SparseViolations, augmented_lagrangian
 from .hand import HandModel, PointSet
+from .screen import PairScreen, point_change, primitive_change
 from .se3 import euler_xyz_to_matrix, se3_exp
 
 __all__ = ["RobotState", "move_object", "Player1", "Player2", "P2Result"]
@@ -141,6 +142,7 @@ class Player1:
             (None: never, the paper).
         stiff_start: a solve with nothing to block first runs with the violations weighed this
             many times more, then continues with ``settings`` (None: never, the paper).
+        screen_margin: see :attr:`screen_margin` (exact either way).
     """
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
@@ -148,7 +150,8 @@ class Player1:
                  escape_points: Optional[int] = 32, escape_margin: float = 0.0,
                  surface_points: Optional[int] = None, axis_push: float = 0.0,
                  rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
-                 stiff_start: Optional[float] = None, contact_tol: float = 0.0):
+                 stiff_start: Optional[float] = None, contact_tol: float = 0.0,
+                 screen_margin: Optional[float] = 3e-3):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -184,6 +187,11 @@ class Player1:
             raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
         self.contact_tol = float(contact_tol)  #: c: an escape is blocked when some primitive's
         #: clearance falls below min(clr_k(I), c) (Player 2's contact_tol); 0: below 0 (the paper)
+        if screen_margin is not None and not screen_margin > 0:
+            raise ValueError(f"screen_margin must be > 0 (m) or None, got {screen_margin!r}")
+        self.screen_margin = screen_margin  #: sparse inner solves find the penetrating pairs among
+        #: those within this of penetrating at a cached state (exact, :class:`~g4g_torch.screen.PairScreen`);
+        #: None: from all pairs at every evaluation
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
         #: (the closest to the hand at that escape, refreshed per outer step); None: all points
 
@@ -410,30 +418,57 @@ class Player1:
             n_fixed = self.num_fixed_constraints(points.shape[1])
             ws = dict(mu0=warm[0][:, :n_fixed], rho_init=warm[1], min_outer=1)
         k = self.escape_points
-        if delta is None or not k or k >= points.shape[1]:
+        restrict = delta is not None and bool(k) and k < points.shape[1]
+        if not self.sparse and not restrict:
             return augmented_lagrangian(fn, omega0, settings, f_min=0.0, **ws)
         B = omega0.shape[0]
-        n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
-        cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
+        on_outer = None
+        if restrict:
+            n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
+            cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
 
-        def on_outer(w, idx):
-            ps = self.hand(*state.subset(idx).pose(w))
-            cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k)
+            def on_outer(w, idx):
+                ps = self.hand(*state.subset(idx).pose(w))
+                cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k)
+
+        screen = change = None
+        if self.sparse and self.screen_margin and self.contact_tol <= 0 and (delta is None or restrict):
+            screen = PairScreen(B, self.screen_margin)
+            change = primitive_change(self.hand.K, self.hand.ellipsoid_radii)
 
         def fn_inner(w, idx):
+            """The inner stand-in: the escapes' mins over their candidate points (with
+            ``escape_points``), and, sparse, the nominal pairs as the penetrating ones only."""
             sub = state.subset(idx)
             trans, rot, q = sub.pose(w)
             ps = self.hand(trans, rot, q)
             P = points[idx]
             Ps = self._surface(P)
-            f = E.J_active(ps.contacts, ps.contact_radii, Ps) if self.sparse else E.J(ps.contacts, ps.contact_radii, Ps)
-            dense = None  # the nominal psi without a graph, once for the nominal terms and the floors
-            if self.sparse:
-                with torch.no_grad():
-                    dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, P)
-            nominal = _collision_violation(ps, P, self.sparse, self.axis_push, dense)
-            esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx], dense)
-            return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
+            if not self.sparse:
+                f = E.J(ps.contacts, ps.contact_radii, Ps)
+                nominal = _collision_violation(ps, P, False, self.axis_push)
+                esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
+                return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
+            f = E.J_active(ps.contacts, ps.contact_radii, Ps)
+            if screen is not None:  # the penetrating pairs among the cached candidates (exact)
+                def values(r):
+                    return E.psi(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(), ps.ellipsoid_radii,
+                                 P[r])
+                key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
+                rows, cols = screen.pairs(idx, key, change, values)
+                N = P.shape[1]
+                vals = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, P, rows,
+                                 torch.div(cols, N, rounding_mode="floor"), cols % N, self.axis_push)
+                dense = None
+            else:  # the nominal psi without a graph, once for the nominal terms and the floors
+                rows, cols, vals, dense = E.psi_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
+                                                         P, E.select_penetrating, axis_push=self.axis_push)
+            tail = [_self_violation(self.hand, ps)]
+            if delta is not None:
+                d = delta[idx]
+                tail.append(self.escape_violation_restricted(ps, P, centre[idx], d, cand[idx], dense) if restrict
+                            else self.escape_violation(ps, P, centre[idx], d, dense))
+            return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 
         return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
 
@@ -483,11 +518,17 @@ class Player2:
             |delta|), while its grasp is collision-free, is attacked once more with this many
             other starts (another seed), and the larger escape is kept: a firm-grasp claim
             then rests on ``starts + confirm_starts`` starts. 0: never.
+        screen_margin: see :attr:`screen_margin` (exact either way).
     """
 
     def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 4, start_scale: float = 0.5,
                  seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True,
-                 contact_tol: float = 0.0, confirm_starts: int = 0, confirm_below: float = 1e-3):
+                 contact_tol: float = 0.0, confirm_starts: int = 0, confirm_below: float = 1e-3,
+                 screen_margin: Optional[float] = 3e-3):
+        if screen_margin is not None and not screen_margin > 0:
+            raise ValueError(f"screen_margin must be > 0 (m) or None, got {screen_margin!r}")
+        self.screen_margin = screen_margin  #: sparse inner solves find the violated pairs among those
+        #: within this of violation at a cached pose of the object (exact); None: among all pairs
         if not contact_tol >= 0:
             raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
         if confirm_starts < 0:
@@ -594,7 +635,28 @@ class Player2:
                                None if tau is None else tau[idx])
             return -scale * ((delta / eps) ** 2).sum(1), g
 
-        res = augmented_lagrangian(fn, omega0, self.settings)
+        screen = PairScreen(B * S, self.screen_margin) if self.screen_margin else None
+
+        def fn_inner(w, idx):
+            """``fn`` with the violations as the violated pairs only (the same L_rho)."""
+            delta = E.s_O(w, eps)
+            moved = move_object(P[idx], c[idx] if c.dim() == 2 else c, delta)
+            fl = None if tau is None else tau[idx]
+            if screen is not None:  # the violated pairs among the cached candidates (exact)
+                def values(r):
+                    v = E.psi(spheres[idx[r]], ps.sphere_radii, foci[idx[r]], ps.ellipsoid_radii, moved[r].detach())
+                    return v if fl is None else v - fl[r]
+                rows, cols = screen.pairs(idx, moved, point_change, values)
+                v = E._psi_at(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved, rows,
+                              torch.div(cols, N, rounding_mode="floor"), cols % N)
+            else:
+                select = E.select_penetrating if fl is None else (lambda v: v < fl)
+                rows, cols, v, _ = E.psi_selected(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii,
+                                                  moved, select)
+            g = torch.relu(-v) if fl is None else torch.relu(fl[rows, cols] - v)
+            return -scale * ((delta / eps) ** 2).sum(1), SparseViolations(rows, cols, g, moved.new_zeros(len(idx), 0))
+
+        res = augmented_lagrangian(fn, omega0, self.settings, fn_inner=fn_inner if self.sparse else None)
         delta = E.s_O(res.omega, eps).reshape(B, S, 6)
         viol = res.violation.reshape(B, S)
         score = ((delta / eps) ** 2).sum(-1)
@@ -629,7 +691,7 @@ class Player2:
                        ps.contacts[claim], ps.contact_radii)
         again = Player2(self.eps, self.settings, starts=self.confirm_starts, start_scale=self.start_scale,
                         seed=self.seed + 1, objective_weight=self.objective_weight, sparse=self.sparse,
-                        contact_tol=self.contact_tol)
+                        contact_tol=self.contact_tol, screen_margin=self.screen_margin)
         r = again.solve(None, sub, points[claim], centre[claim] if centre.dim() == 2 else centre, prune=False)
         take = r.feasible & (r.norm > out.norm[claim])
         i, j = claim[take], torch.nonzero(take).flatten()

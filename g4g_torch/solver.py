@@ -19,6 +19,7 @@ from .ibr import STATUS_NAMES, IBRSettings, ibr
 from .init import InitSettings, back_off, initial_poses, rotation_window
 from .objects import ObjectModel
 from .players import Player1, Player2, RobotState
+from .runtime import tune_malloc
 from .se3 import matrix_to_quaternion, quaternion_to_matrix
 
 __all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify", "certify_escapes"]
@@ -46,6 +47,7 @@ class GraspSolverCfg:
     rho_factor: float = 10.0
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
+    p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step (None: inner_iters)
     p1_constraint_scale: float = 1.0  #: Player 1's violations enter L_rho in metres / this (1e3:
     #: millimetres, so that rho_0 = 1 already weighs them against J). Measured on barrett
     #: (cube_small, cylinder_can, 8 grasps each; CPU time): 1e3 with p1_min_outer=1 halves the time
@@ -92,6 +94,10 @@ class GraspSolverCfg:
     #: min(d_orig, thr), per primitive); 0: >= 0, the paper's phi >= 0. With c > 0 contacts within
     #: c of the surface block motions as touching ones do. Measured (README, "Near-contacts"): at
     #: c = 3 mm the firm label predicts success in simulation, but the overall success is not higher
+    screen_margin: Optional[float] = 3e-3  #: the sparse inner solves of both players look for the
+    #: violated pairs among those within this (m) of violation at a cached state, screened again
+    #: per sample once a Lipschitz bound on the change reaches it (exact: the same terms and
+    #: gradients; g4g_torch.screen); None: among all pairs at every evaluation
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
     stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
@@ -102,6 +108,10 @@ class GraspSolverCfg:
     dtype: str = "float64"
     threads: Optional[int] = 1  #: torch CPU threads during a solve (restored after); None: leave as is.
     #: The tensors are small, so one thread is faster than several on a CPU.
+    tune_malloc: bool = True  #: on a CPU, raise glibc's mmap and trim thresholds for this process
+    #: (:func:`g4g_torch.runtime.tune_malloc`) when the solver is built: freed tensors are reused
+    #: instead of page-faulted in again. Measured (g4g bench, barrett, 32 grasps x 3 objects x 2
+    #: workers): see README, "Measured: speed". False: leave the allocator as it is
 
     def __post_init__(self):
         if self.method not in ("game", "player1"):
@@ -111,6 +121,10 @@ class GraspSolverCfg:
         for k in ("num_points", "T", "W1", "W2", "inner_iters", "p2_starts"):
             if int(getattr(self, k)) < 1:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+        if self.p1_inner_iters is not None and int(self.p1_inner_iters) < 1:
+            raise ValueError(f"p1_inner_iters must be >= 1 or None, got {self.p1_inner_iters!r}")
+        if self.screen_margin is not None and not float(self.screen_margin) > 0:
+            raise ValueError(f"screen_margin must be > 0 (m) or None, got {self.screen_margin!r}")
         if int(self.interior_points) < 0:
             raise ValueError(f"interior_points must be >= 0, got {self.interior_points!r}")
         if int(self.p2_confirm_starts) < 0:
@@ -124,7 +138,8 @@ class GraspSolverCfg:
 
     def p1_settings(self) -> ALSettings:
         return ALSettings(tol=self.C_tol, rel_improvement=self.rel_improvement, max_outer=self.W1, rho0=self.rho0,
-                          rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters,
+                          rho_factor=self.rho_factor, rho_max=self.rho_max,
+                          inner_iters=self.inner_iters if self.p1_inner_iters is None else int(self.p1_inner_iters),
                           constraint_scale=self.p1_constraint_scale, min_outer=self.p1_min_outer,
                           feasible_stop_min_outer=self.p1_feasible_stop_min_outer)
 
@@ -182,6 +197,8 @@ class GraspSolver:
 
     def __init__(self, hand: Union[HandModel, str], cfg: Optional[GraspSolverCfg] = None):
         self.cfg = cfg or GraspSolverCfg()
+        if self.cfg.tune_malloc and str(self.cfg.device).startswith("cpu"):
+            tune_malloc()
         dt = getattr(torch, self.cfg.dtype)
         if isinstance(hand, HandModel):
             hand = hand.to(device=self.cfg.device, dtype=dt)
@@ -195,10 +212,10 @@ class GraspSolver:
                                escape_margin=self.cfg.p1_escape_margin,
                                surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
                                rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start,
-                               contact_tol=self.cfg.contact_tol)
+                               contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
                                contact_tol=self.cfg.contact_tol, confirm_starts=self.cfg.p2_confirm_starts,
-                               confirm_below=self.cfg.ibr_eps)
+                               confirm_below=self.cfg.ibr_eps, screen_margin=self.cfg.screen_margin)
 
     @property
     def dtype(self):

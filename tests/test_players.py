@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from g4g_torch import energies as E
-from g4g_torch.al import ALSettings, augmented_lagrangian
+from g4g_torch.al import ALSettings, SparseViolations, augmented_lagrangian
 from g4g_torch.hand import HandModel, PointSet
 from g4g_torch.players import Player1, Player2, RobotState, move_object
 
@@ -135,6 +135,27 @@ def test_al_batched_equals_single():
     for i in range(3):
         one = augmented_lagrangian(make(target[i:i + 1]), torch.zeros(1, 1, dtype=DT), s)
         assert torch.allclose(one.omega, batch.omega[i:i + 1], atol=1e-6)
+
+
+def test_al_sparse_violations_equal_dense():
+    # min |x - t|^2 s.t. x_i <= 1 (five constraints, some active): the stand-in that lists the
+    # nonzero violations (with a dense tail) gives the same L_rho, hence the same solve
+    t = torch.tensor([[2.0, 0.5, 3.0, 0.0, 1.5], [0.2, 4.0, 0.3, 2.0, 0.9]], dtype=DT)
+
+    def fn(w, idx):
+        return ((w - t[idx]) ** 2).sum(1), torch.relu(w - 1.0)
+
+    def sparse(w, idx):
+        g = torch.relu(w - 1.0)
+        rows, cols = torch.nonzero(g[:, :3].detach() > 0, as_tuple=True)
+        return ((w - t[idx]) ** 2).sum(1), SparseViolations(rows, cols, g[rows, cols], g[:, 3:])
+
+    s = ALSettings(tol=1e-9, inner_iters=50)
+    dense = augmented_lagrangian(fn, torch.zeros(2, 5, dtype=DT), s)
+    sp = augmented_lagrangian(fn, torch.zeros(2, 5, dtype=DT), s, fn_inner=sparse)
+    assert torch.allclose(dense.omega, sp.omega, atol=1e-9)
+    assert torch.allclose(dense.mu, sp.mu, atol=1e-6)
+    assert torch.allclose(sp.omega, t.clamp(max=1.0), atol=1e-5)
 
 
 def test_al_warm_start_continues_from_multipliers():
@@ -329,9 +350,10 @@ def test_player2_sparse_equals_dense():
     ps = cage(open_face=(0, 1.0))
     pts = cube_grid()[None]
     res = []
-    for sparse in (True, False):
+    for sparse in (True, False):  # sparse: the inner solves see the violated pairs only
         p2 = Player2(EPS, ALSettings(), starts=6, sparse=sparse)
         res.append(p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT)))
+    assert bool(res[0].feasible[0]) and float(res[0].delta[0, 3]) > 3e-3  # out through +x
     assert torch.allclose(res[0].delta, res[1].delta, atol=1e-9)
 
 

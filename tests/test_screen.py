@@ -1,0 +1,106 @@
+"""The cached pair screening is exact: its candidates always hold every selected pair."""
+import pytest
+import torch
+
+from g4g_torch import energies as E
+from g4g_torch.screen import PairScreen, point_change, primitive_change
+
+DT = torch.float64
+
+
+def scene(seed=0, B=4, K=5, L=4, N=80):
+    g = torch.Generator().manual_seed(seed)
+    c = torch.randn(B, K, 3, generator=g, dtype=DT) * 0.03
+    f = torch.randn(B, L, 2, 3, generator=g, dtype=DT) * 0.03
+    pts = torch.randn(B, N, 3, generator=g, dtype=DT) * 0.03
+    sr = 0.005 + torch.rand(K, generator=g, dtype=DT) * 0.01
+    er = 0.003 + torch.rand(L, generator=g, dtype=DT) * 0.005
+    return g, c, f, pts, sr, er
+
+
+def penalty(c, f, pts, sr, er, rows=None, cols=None):
+    """sum relu(-psi)^2 over all pairs (dense) or over the listed ones."""
+    if rows is None:
+        return (torch.relu(-E.psi(c, sr, f, er, pts)) ** 2).sum()
+    N = pts.shape[1]
+    v = E._psi_at(c, sr, f, er, pts, rows, torch.div(cols, N, rounding_mode="floor"), cols % N)
+    return (torch.relu(-v) ** 2).sum()
+
+
+def test_moving_hand_candidates_hold_every_penetrating_pair_and_the_gradient():
+    g, c, f, pts, sr, er = scene()
+    B, K, L = c.shape[0], c.shape[1], f.shape[1]
+    screen = PairScreen(B, margin=3e-3)
+    change = primitive_change(K, er)
+    idx = torch.arange(B)
+    hits = 0
+    for step in range(40):
+        # small steps, a large jump now and then, and a changing subset of rows
+        scale = 0.02 if step % 10 == 9 else 1.5e-4
+        c = c + torch.randn(c.shape, generator=g, dtype=DT) * scale
+        f = f + torch.randn(f.shape, generator=g, dtype=DT) * scale
+        sub = idx if step % 3 else idx[[0, 2, 3]]
+        cs, fs, ps_ = c[sub], f[sub], pts[sub]
+        key = torch.cat([cs, fs.flatten(1, 2)], dim=1)
+        rows, cols = screen.pairs(sub, key, change, lambda r: E.psi(cs[r], sr, fs[r], er, ps_[r]))
+        dense = E.psi(cs, sr, fs, er, ps_)
+        br, bc = torch.nonzero(dense < 0, as_tuple=True)
+        listed = set(zip(rows.tolist(), cols.tolist()))
+        assert set(zip(br.tolist(), bc.tolist())) <= listed
+        assert len(listed) == rows.numel()  # each pair once
+        a = cs.clone().requires_grad_(), fs.clone().requires_grad_()
+        b = cs.clone().requires_grad_(), fs.clone().requires_grad_()
+        pa, pb = penalty(*a, ps_, sr, er), penalty(*b, ps_, sr, er, rows, cols)
+        assert torch.allclose(pa, pb, rtol=1e-12, atol=1e-18)
+        ga = torch.autograd.grad(pa, a, allow_unused=True)
+        gb = torch.autograd.grad(pb, b, allow_unused=True)
+        for x, y, ref in zip(ga, gb, a):
+            x = torch.zeros_like(ref) if x is None else x
+            y = torch.zeros_like(ref) if y is None else y
+            assert torch.allclose(x, y, atol=1e-12)
+        hits += br.numel()
+    assert hits > 100  # not vacuous: pairs penetrate
+    # the cache was used: far fewer rows screened than evaluated, and some were screened again
+    assert B < screen.screened < 0.5 * sum(4 if s % 3 else 3 for s in range(40))
+
+
+def test_moving_points_candidates_hold_every_violated_pair():
+    g, c, f, pts, sr, er = scene(seed=1)
+    B = c.shape[0]
+    floor = torch.rand(B, (c.shape[1] + f.shape[1]) * pts.shape[1], generator=g, dtype=DT) * 2e-3
+    screen = PairScreen(B, margin=2e-3)
+    idx = torch.arange(B)
+    moved = pts.clone()
+    hits = 0
+    for step in range(30):
+        moved = moved + torch.randn(moved.shape, generator=g, dtype=DT) * (5e-3 if step % 8 == 7 else 2e-4)
+        rows, cols = screen.pairs(idx, moved, point_change, lambda r: E.psi(c[r], sr, f[r], er, moved[r]) - floor[r])
+        viol = E.psi(c, sr, f, er, moved) < floor
+        br, bc = torch.nonzero(viol, as_tuple=True)
+        hits += br.numel()
+        assert set(zip(br.tolist(), bc.tolist())) <= set(zip(rows.tolist(), cols.tolist()))
+    assert hits > 0
+    assert screen.screened < 0.5 * 30 * B
+
+
+def test_point_change_bounds_the_change_of_every_value():
+    g, c, f, pts, sr, er = scene(seed=2)
+    moved = pts + torch.randn(pts.shape, generator=g, dtype=DT) * 1e-3
+    diff = (E.psi(c, sr, f, er, moved) - E.psi(c, sr, f, er, pts)).abs().amax(1)
+    assert bool((diff <= point_change(moved, pts) + 1e-15).all())
+
+
+def test_primitive_change_bounds_the_change_of_every_value():
+    g, c, f, pts, sr, er = scene(seed=3)
+    c2 = c + torch.randn(c.shape, generator=g, dtype=DT) * 1e-3
+    f2 = f + torch.randn(f.shape, generator=g, dtype=DT) * 1e-3
+    diff = (E.psi(c2, sr, f2, er, pts) - E.psi(c, sr, f, er, pts)).abs().amax(1)
+    K = c.shape[1]
+    bound = primitive_change(K, er)(torch.cat([c2, f2.flatten(1, 2)], 1), torch.cat([c, f.flatten(1, 2)], 1))
+    assert bool((diff <= bound + 1e-15).all())
+    assert bool((diff > 0.2 * bound).all())  # and it is not loose by orders of magnitude
+
+
+def test_margin_must_be_positive():
+    with pytest.raises(ValueError, match="margin"):
+        PairScreen(3, 0.0)
