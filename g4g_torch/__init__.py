@@ -12,6 +12,8 @@ Public modules
 - :mod:`g4g_torch.players`, :mod:`g4g_torch.ibr`, :mod:`g4g_torch.al`, :mod:`g4g_torch.init`
                              Player 1 / 2, iterated best response, the AL solver, initialisation
 - :mod:`g4g_torch.losses`    :class:`GraspEnergy`, the terms as an ``nn.Module`` loss
+- :mod:`g4g_torch.screen`    exact cached screening of primitive-point pairs (the sparse terms)
+- :mod:`g4g_torch.runtime`   process-level allocator tuning for CPU solves
 - :mod:`g4g_torch.io`, :mod:`g4g_torch.tb`, :mod:`g4g_torch.render`  files, TensorBoard, drawings
 """
 
