@@ -104,3 +104,41 @@ def test_primitive_change_bounds_the_change_of_every_value():
 def test_margin_must_be_positive():
     with pytest.raises(ValueError, match="margin"):
         PairScreen(3, 0.0)
+
+
+def test_self_pairs_move_by_at_most_three_times_the_primitive_bound():
+    # the bound the cached screening of Player 1's self pairs relies on, on a real hand
+    from g4g_torch.hand import HandModel
+
+    hand = HandModel.from_name("shadow", dtype=DT)
+    g = torch.Generator().manual_seed(4)
+    B = 16
+    lo, hi = hand.lower, hand.upper
+    q0 = lo + (hi - lo) * torch.rand(B, hand.dof, generator=g, dtype=DT)
+    trans, rot = torch.zeros(B, 3, dtype=DT), torch.eye(3, dtype=DT).expand(B, 3, 3)
+    change = primitive_change(hand.K, hand.ellipsoid_radii)
+    for scale in (1e-3, 1e-2, 1e-1):
+        q1 = q0 + scale * torch.randn(B, hand.dof, generator=g, dtype=DT)
+        a, b = hand(trans, rot, q0), hand(trans, rot, q1)
+        va = E.phi_self_pairs(a.spheres, a.sphere_radii, a.foci, a.ellipsoid_radii, hand.sphere_pairs,
+                              hand.ellipsoid_sphere_pairs)
+        vb = E.phi_self_pairs(b.spheres, b.sphere_radii, b.foci, b.ellipsoid_radii, hand.sphere_pairs,
+                              hand.ellipsoid_sphere_pairs)
+        ka = torch.cat([a.spheres, a.foci.flatten(1, 2)], 1)
+        kb = torch.cat([b.spheres, b.foci.flatten(1, 2)], 1)
+        assert bool(((vb - va).abs().amax(1) <= 3.0 * change(kb, ka) + 1e-15).all())
+
+
+@pytest.mark.parametrize("robot", ["barrett", "shadow"])
+def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
+    # the nominal and self pairs, screened from a cache or at every evaluation: the same solve
+    # (up to the order of floating-point sums)
+    from g4g_torch.objects import load_object
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    out = []
+    for margin in (3e-3, None):
+        s = GraspSolver(robot, GraspSolverCfg(method="player1", screen_margin=margin, num_points=128, W1=3))
+        out.append(s.solve(load_object("mug"), num_grasps=3, seed=1))
+    assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-9)
+    assert torch.allclose(out[0].J, out[1].J, rtol=1e-9)
