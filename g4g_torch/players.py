@@ -435,14 +435,6 @@ class Player1:
         if self.sparse and self.screen_margin and self.contact_tol <= 0 and (delta is None or restrict):
             screen = PairScreen(B, self.screen_margin)
             change = primitive_change(self.hand.K, self.hand.ellipsoid_radii)
-        self_screen = None  # the self pairs, cached likewise
-        hand = self.hand
-        n_ss = hand.sphere_pairs.shape[0]
-        if screen is not None and n_ss + hand.ellipsoid_sphere_pairs.shape[0]:
-            self_screen = PairScreen(B, self.screen_margin)
-
-            def self_change(now, ref):  # a pair's value moves by at most 3 x its primitives' largest bound
-                return 3.0 * change(now, ref)
 
         def fn_inner(w, idx):
             """The inner stand-in: the escapes' mins over their candidate points (with
@@ -471,29 +463,12 @@ class Player1:
             else:  # the nominal psi without a graph, once for the nominal terms and the floors
                 rows, cols, vals, dense = E.psi_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
                                                          P, E.select_penetrating, axis_push=self.axis_push)
-            vals = torch.relu(-vals)
-            if self_screen is not None:  # the self pairs that some sample of the batch may violate
-                def self_values(r):
-                    return E.phi_self_pairs(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
-                                            ps.ellipsoid_radii, hand.sphere_pairs, hand.ellipsoid_sphere_pairs)
-                _, scols = self_screen.pairs(idx, key, self_change, self_values)
-                u = torch.unique(scols)  # sorted: the sphere pairs first, as in phi_self_pairs
-                sv = torch.relu(-E.phi_self_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
-                                                  hand.sphere_pairs[u[u < n_ss]],
-                                                  hand.ellipsoid_sphere_pairs[u[u >= n_ss] - n_ss]))
-                b, off = sv.shape[0], (hand.K + hand.L) * P.shape[1]
-                rows = torch.cat([rows, torch.arange(b, device=rows.device).repeat_interleave(u.numel())])
-                cols = torch.cat([cols, (off + u).repeat(b)])
-                vals = torch.cat([vals, sv.flatten()])
-                tail = []
-            else:
-                tail = [_self_violation(self.hand, ps)]
+            tail = [_self_violation(self.hand, ps)]
             if delta is not None:
                 d = delta[idx]
                 tail.append(self.escape_violation_restricted(ps, P, centre[idx], d, cand[idx], dense) if restrict
                             else self.escape_violation(ps, P, centre[idx], d, dense))
-            tail = torch.cat(tail, dim=1) if tail else vals.new_zeros(len(idx), 0)
-            return f, SparseViolations(rows, cols, vals, tail)
+            return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 
         return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
 
