@@ -104,3 +104,18 @@ def test_primitive_change_bounds_the_change_of_every_value():
 def test_margin_must_be_positive():
     with pytest.raises(ValueError, match="margin"):
         PairScreen(3, 0.0)
+
+
+@pytest.mark.parametrize("robot", ["barrett", "shadow"])
+def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
+    # the nominal pairs, screened from a cache or at every evaluation: the same solve (up to the
+    # order of floating-point sums)
+    from g4g_torch.objects import load_object
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    out = []
+    for margin in (3e-3, None):
+        s = GraspSolver(robot, GraspSolverCfg(method="player1", screen_margin=margin, num_points=128, W1=3))
+        out.append(s.solve(load_object("mug"), num_grasps=3, seed=1))
+    assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-9)
+    assert torch.allclose(out[0].J, out[1].J, rtol=1e-9)
