@@ -47,6 +47,7 @@ __all__ = [
     "psi",
     "psi_active",
     "psi_selected",
+    "psi_pairs",
     "select_penetrating",
     "select_min",
     "select_smooth_min",
@@ -250,6 +251,15 @@ def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Ten
     return out
 
 
+def psi_pairs(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Tensor, p: Tensor,
+              axis_push: float = 0.0) -> Tensor:
+    """:func:`_psi_at` for pairs given as sample b (S,) and column p (S,) in the layout of
+    :func:`psi` (primitive ``p // N``, point ``p % N``), with a graph: (S,)."""
+    N = points.shape[-2]
+    return _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points, b, torch.div(p, N, rounding_mode="floor"),
+                   p % N, axis_push)
+
+
 def select_penetrating(values: Tensor) -> Tensor:
     """Selector for ``relu(-psi)``: the pairs with psi < 0 (the only ones with a gradient)."""
     return values < 0
@@ -327,7 +337,6 @@ def psi_selected(
     """
     B = points.shape[0] if points.dim() == 3 else (centres if centres is not None else foci).shape[0]
     points = _batched_points(points, B)
-    N = points.shape[1]
     with torch.no_grad():
         if dense is None:
             dense = psi(None if centres is None else centres.detach(), sphere_radii,
@@ -336,9 +345,7 @@ def psi_selected(
     b, p = mask.nonzero(as_tuple=True)
     if b.numel() == 0:
         return b, p, dense.new_zeros(0), dense
-    vals = _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points, b, torch.div(p, N, rounding_mode="floor"),
-                   p % N, axis_push)
-    return b, p, vals, dense
+    return b, p, psi_pairs(centres, sphere_radii, foci, ellipsoid_radii, points, b, p, axis_push), dense
 
 
 def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:

@@ -37,7 +37,7 @@ from torch import Tensor
 from . import energies as E
 from .al import ALResult, ALSettings, SparseViolations, augmented_lagrangian
 from .hand import HandModel, PointSet
-from .screen import PairScreen, point_change, primitive_change
+from .screen import PairScreen, check_margin, point_change, primitive_change
 from .se3 import euler_xyz_to_matrix, se3_exp
 
 __all__ = ["RobotState", "move_object", "Player1", "Player2", "P2Result"]
@@ -187,9 +187,7 @@ class Player1:
             raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
         self.contact_tol = float(contact_tol)  #: c: an escape is blocked when some primitive's
         #: clearance falls below min(clr_k(I), c) (Player 2's contact_tol); 0: below 0 (the paper)
-        if screen_margin is not None and not screen_margin > 0:
-            raise ValueError(f"screen_margin must be > 0 (m) or None, got {screen_margin!r}")
-        self.screen_margin = screen_margin  #: sparse inner solves find the penetrating pairs among
+        self.screen_margin = check_margin(screen_margin)  #: sparse inner solves find the penetrating pairs among
         #: those within this of penetrating at a cached state (exact, :class:`~g4g_torch.screen.PairScreen`);
         #: None: from all pairs at every evaluation
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
@@ -456,9 +454,8 @@ class Player1:
                                  P[r])
                 key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
                 rows, cols = screen.pairs(idx, key, change, values)
-                N = P.shape[1]
-                vals = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, P, rows,
-                                 torch.div(cols, N, rounding_mode="floor"), cols % N, self.axis_push)
+                vals = E.psi_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, P, rows, cols,
+                                   self.axis_push)
                 dense = None
             else:  # the nominal psi without a graph, once for the nominal terms and the floors
                 rows, cols, vals, dense = E.psi_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
@@ -525,9 +522,7 @@ class Player2:
                  seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True,
                  contact_tol: float = 0.0, confirm_starts: int = 0, confirm_below: float = 1e-3,
                  screen_margin: Optional[float] = 3e-3):
-        if screen_margin is not None and not screen_margin > 0:
-            raise ValueError(f"screen_margin must be > 0 (m) or None, got {screen_margin!r}")
-        self.screen_margin = screen_margin  #: sparse inner solves find the violated pairs among those
+        self.screen_margin = check_margin(screen_margin)  #: sparse inner solves find the violated pairs among those
         #: within this of violation at a cached pose of the object (exact); None: among all pairs
         if not contact_tol >= 0:
             raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
@@ -647,8 +642,7 @@ class Player2:
                     v = E.psi(spheres[idx[r]], ps.sphere_radii, foci[idx[r]], ps.ellipsoid_radii, moved[r].detach())
                     return v if fl is None else v - fl[r]
                 rows, cols = screen.pairs(idx, moved, point_change, values)
-                v = E._psi_at(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved, rows,
-                              torch.div(cols, N, rounding_mode="floor"), cols % N)
+                v = E.psi_pairs(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved, rows, cols)
             else:
                 select = E.select_penetrating if fl is None else (lambda v: v < fl)
                 rows, cols, v, _ = E.psi_selected(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii,

@@ -4,7 +4,8 @@ The solver allocates and frees tensors of a few hundred KB to a few MB thousands
 second. glibc's malloc serves such sizes by ``mmap`` and hands them back on ``free`` (its
 threshold adapts only up to the size it last freed), and it trims the heap's top back to the OS:
 every new tensor then page-faults its memory in again. On a CPU that costs more than the
-arithmetic (measured: the dense clearances of 32 Barrett hands against 512 points, 8.7 -> 2.9 ms).
+arithmetic (measured: the dense clearances of 32 samples of Barrett's 10 spheres and 13 links
+against 512 random points, 8.7 -> 3.0 ms).
 :func:`tune_malloc` raises both thresholds, so freed memory is reused. The price is that the
 process keeps its peak heap until it exits.
 """

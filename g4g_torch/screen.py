@@ -25,7 +25,14 @@ from torch import Tensor
 
 from . import energies as E
 
-__all__ = ["PairScreen", "primitive_change", "point_change"]
+__all__ = ["PairScreen", "primitive_change", "point_change", "check_margin"]
+
+
+def check_margin(margin: Optional[float], name: str = "screen_margin") -> Optional[float]:
+    """``margin`` (m) if it is None or > 0, else a ValueError naming ``name``."""
+    if margin is not None and not float(margin) > 0:
+        raise ValueError(f"{name} must be > 0 (m) or None, got {margin!r}")
+    return margin
 
 
 class PairScreen:
@@ -38,7 +45,7 @@ class PairScreen:
     """
 
     def __init__(self, num_rows: int, margin: float):
-        if not margin > 0:
+        if margin is None or not margin > 0:
             raise ValueError(f"margin must be > 0 (m), got {margin!r}")
         self.num_rows, self.margin = int(num_rows), float(margin)
         self.ref: Optional[Tensor] = None  #: (R, ...) each row's reference state

@@ -20,6 +20,7 @@ from .init import InitSettings, back_off, initial_poses, rotation_window
 from .objects import ObjectModel
 from .players import Player1, Player2, RobotState
 from .runtime import tune_malloc
+from .screen import check_margin
 from .se3 import matrix_to_quaternion, quaternion_to_matrix
 
 __all__ = ["GraspSolverCfg", "GraspResult", "GraspSolver", "certify", "certify_escapes"]
@@ -110,8 +111,8 @@ class GraspSolverCfg:
     #: The tensors are small, so one thread is faster than several on a CPU.
     tune_malloc: bool = True  #: on a CPU, raise glibc's mmap and trim thresholds for this process
     #: (:func:`g4g_torch.runtime.tune_malloc`) when the solver is built: freed tensors are reused
-    #: instead of page-faulted in again. Measured (g4g bench, barrett, 32 grasps x 3 objects x 2
-    #: workers): see README, "Measured: speed". False: leave the allocator as it is
+    #: instead of page-faulted in again. Measured (g4g bench, barrett, batch 32, cube_small, one
+    #: worker): 0.759 -> 0.731 s per grasp (README, "Measured: speed"). False: leave it as it is
 
     def __post_init__(self):
         if self.method not in ("game", "player1"):
@@ -123,8 +124,7 @@ class GraspSolverCfg:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
         if self.p1_inner_iters is not None and int(self.p1_inner_iters) < 1:
             raise ValueError(f"p1_inner_iters must be >= 1 or None, got {self.p1_inner_iters!r}")
-        if self.screen_margin is not None and not float(self.screen_margin) > 0:
-            raise ValueError(f"screen_margin must be > 0 (m) or None, got {self.screen_margin!r}")
+        check_margin(self.screen_margin)
         if int(self.interior_points) < 0:
             raise ValueError(f"interior_points must be >= 0, got {self.interior_points!r}")
         if int(self.p2_confirm_starts) < 0:
