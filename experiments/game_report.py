@@ -55,6 +55,9 @@ def main(argv=None) -> int:
     ap.add_argument("--robots", default="barrett")
     ap.add_argument("--objects", default=DEFAULT_OBJECTS)
     ap.add_argument("--grasps", type=int, default=4, help="grasps per object and method")
+    ap.add_argument("--batch", type=int, default=None,
+                    help="grasps per solve (default: all of an object's grasps in one); the k-th solve of an "
+                         "object uses seed + k")
     ap.add_argument("--methods", default="player1,game", help="player1 and/or game (the defaults)")
     ap.add_argument("--variants", default="", help="extra game variants: 'NAME=KEY=VALUE,...;NAME2=...'")
     ap.add_argument("--certify-starts", type=int, default=32)
@@ -81,6 +84,10 @@ def main(argv=None) -> int:
     for name, kv in parse_variants(args.variants).items():
         methods[name] = {"method": "game", **kv}
     grasps, extra = args.grasps, {}
+    if args.grasps < 1:
+        raise SystemExit(f"--grasps must be >= 1, got {args.grasps}")
+    if args.batch is not None and args.batch < 1:
+        raise SystemExit(f"--batch must be >= 1, got {args.batch}")
     if args.quick:
         objects, grasps = objects[:1], 2
         extra = dict(num_points=96, inner_iters=10, W1=6, W2=6, T=2)
@@ -91,18 +98,28 @@ def main(argv=None) -> int:
         for name, kv in methods.items():
             solver = GraspSolver(robot, GraspSolverCfg(**{**extra, **kv}))
             for o in objects:
-                r = solver.solve(ObjectModel.builtin(o), grasps, seed=args.seed)
-                certs = [certify_escapes(solver.hand, r, starts=args.certify_starts, contact_tol=t) for t in tols]
-                esc, esc_n = certs[0]
-                for i in range(r.num):
-                    row = {"robot": robot, "variant": name, "object": o, "grasp": i, "status": r.status[i]}
-                    for sfx, (e, en) in zip(suffix, certs):
-                        row["escape" + sfx], row["escape_normalised" + sfx] = float(e[i]), float(en[i])
-                    rows.append({**row, "J": float(r.J[i]), "penetration_m": float(r.violation["nominal"][i]),
-                                 "seconds_per_grasp": r.seconds / r.num})
-                print(f"{robot:8s} {name:10s} {o:14s} {r.seconds / r.num:6.2f} s/grasp  escape "
-                      f"{np.median(esc.numpy()):.4f}  normalised {np.median(esc_n.numpy()):.3f}  "
-                      f"{dict(Counter(r.status))}", file=sys.stderr, flush=True)
+                obj = ObjectModel.builtin(o)
+                batch = grasps if args.batch is None else min(args.batch, grasps)
+                esc_o, esc_n_o, status_o, secs = [], [], [], 0.0
+                for k, start in enumerate(range(0, grasps, batch)):
+                    r = solver.solve(obj, min(batch, grasps - start), seed=args.seed + k)
+                    certs = [certify_escapes(solver.hand, r, starts=args.certify_starts, contact_tol=t)
+                             for t in tols]
+                    esc_o.append(certs[0][0])
+                    esc_n_o.append(certs[0][1])
+                    status_o += list(r.status)
+                    secs += r.seconds
+                    for i in range(r.num):
+                        row = {"robot": robot, "variant": name, "object": o, "grasp": start + i,
+                               "status": r.status[i]}
+                        for sfx, (e, en) in zip(suffix, certs):
+                            row["escape" + sfx], row["escape_normalised" + sfx] = float(e[i]), float(en[i])
+                        rows.append({**row, "J": float(r.J[i]), "penetration_m": float(r.violation["nominal"][i]),
+                                     "seconds_per_grasp": r.seconds / r.num})
+                print(f"{robot:8s} {name:10s} {o:14s} {secs / grasps:6.2f} s/grasp  escape "
+                      f"{np.median(torch.cat(esc_o).numpy()):.4f}  normalised "
+                      f"{np.median(torch.cat(esc_n_o).numpy()):.3f}  {dict(Counter(status_o))}",
+                      file=sys.stderr, flush=True)
     tmp = out / ".grasps.csv.tmp"
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -128,7 +145,7 @@ def main(argv=None) -> int:
                     "escape_median": float(np.median(e)),
                     "escape_normalised_median": float(np.median([r["escape_normalised" + sfx] for r in sel]))}
     tmp = out / ".summary.json.tmp"
-    tmp.write_text(json.dumps({"objects": objects, "grasps_per_object": grasps,
+    tmp.write_text(json.dumps({"objects": objects, "grasps_per_object": grasps, "batch": args.batch,
                                "certify_starts": args.certify_starts,
                                "certify_contact_tols": tols, "results": summary}, indent=2))
     os.replace(tmp, out / "summary.json")

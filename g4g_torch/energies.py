@@ -56,6 +56,7 @@ __all__ = [
     "penetration",
     "penetration_depth",
     "phi_self_pairs",
+    "phi_self_selected",
     "phi_self",
     "J_k",
     "J",
@@ -498,6 +499,76 @@ def phi_self_pairs(
     if ell_pairs.shape[0] > 0:
         parts.append(_ellipsoid_sphere(foci, ellipsoid_radii, centres, radii, ell_pairs))
     return torch.cat(parts, -1)
+
+
+def _self_at(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor], ellipsoid_radii: TensorLike,
+             sphere_pairs: Tensor, ellipsoid_sphere_pairs: Tensor, b: Tensor, p: Tensor) -> Tensor:
+    """:func:`phi_self_pairs` at the entries (sample b (S,), column p (S,)) only, with a graph
+    over them alone: (S,). The same arithmetic per entry as the dense form."""
+    radii = _like(sphere_radii, centres)
+    P = sphere_pairs.shape[0]
+    out = centres.new_zeros(b.shape[0])
+    is_s = p < P
+    if P and bool(is_s.any()):
+        bs, ps = b[is_s], p[is_s]
+        i, j = sphere_pairs[ps, 0], sphere_pairs[ps, 1]
+        r_i, r_j = (radii[bs, i], radii[bs, j]) if radii.dim() == 2 else (radii[i], radii[j])
+        val = safe_norm(centres[bs, i] - centres[bs, j]) - (r_i + r_j)
+        out = out.index_put((is_s.nonzero().flatten(),), val)
+    is_e = ~is_s
+    if bool(is_e.any()):
+        be, q = b[is_e], p[is_e] - P
+        l, k = ellipsoid_sphere_pairs[q, 0], ellipsoid_sphere_pairs[q, 1]
+        c, f = centres[be, k], foci[be, l]  # (S_e, 3), (S_e, 2, 3)
+        r_k = radii[be, k] if radii.dim() == 2 else radii[k]
+        A = ellipsoid_semi_major(foci, ellipsoid_radii)[be, l]
+        val = safe_norm(c - f[:, 0]) + safe_norm(c - f[:, 1]) - 2.0 * A - 2.0 * r_k
+        out = out.index_put((is_e.nonzero().flatten(),), val)
+    return out
+
+
+def _phi_self_screen(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor], ellipsoid_radii: TensorLike,
+                     sphere_pairs: Tensor, ellipsoid_sphere_pairs: Tensor) -> Tensor:
+    """:func:`phi_self_pairs` (B, P + Q) from the matmul form of the distances
+    (:func:`_distances`, all sphere-sphere and focus-sphere distances at once), without a graph:
+    several times faster than gathering the pairs' coordinates, and within rounding of it, for
+    choosing which pairs to evaluate exactly."""
+    radii = _like(sphere_radii, centres)
+    B = centres.shape[0]
+    parts = [centres.new_zeros(B, 0)]
+    if sphere_pairs.shape[0]:
+        i, j = sphere_pairs[:, 0], sphere_pairs[:, 1]
+        d = _distances(centres, centres)[:, i, j]
+        parts.append(d - (radii[..., i] + radii[..., j]))
+    if ellipsoid_sphere_pairs.shape[0]:
+        l, k = ellipsoid_sphere_pairs[:, 0], ellipsoid_sphere_pairs[:, 1]
+        d = _distances(foci.reshape(B, -1, 3), centres)  # (B, 2L, K): focus 2l + e of link l
+        sum_dist = d[:, 2 * l, k] + d[:, 2 * l + 1, k]
+        semi_major = ellipsoid_semi_major(foci, ellipsoid_radii)[:, l]
+        parts.append(sum_dist - 2.0 * semi_major - 2.0 * radii[..., k])
+    return torch.cat(parts, -1)
+
+
+def phi_self_selected(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor],
+                      ellipsoid_radii: TensorLike, sphere_pairs: Optional[Tensor],
+                      ellipsoid_sphere_pairs: Optional[Tensor], select=None):
+    """The self-collision pairs that ``select`` picks (default: the colliding ones, value < 0),
+    evaluated with autograd; the sparse form of :func:`phi_self_pairs`, with the same values and
+    gradients there.
+
+    Returns:
+        ``(b, p, values)``: the picked entries' samples (S,) and columns (S,) in the layout of
+        :func:`phi_self_pairs`, and their clearances (S,) with a graph.
+    """
+    sphere_pairs, ell_pairs = _as_pairs(sphere_pairs, centres), _as_pairs(ellipsoid_sphere_pairs, centres)
+    with torch.no_grad():
+        dense = _phi_self_screen(centres.detach(), sphere_radii, None if foci is None else foci.detach(),
+                                 ellipsoid_radii, sphere_pairs, ell_pairs)
+        mask = dense < 0 if select is None else select(dense)
+    b, p = mask.nonzero(as_tuple=True)
+    if b.numel() == 0:
+        return b, p, dense.new_zeros(0)
+    return b, p, _self_at(centres, sphere_radii, foci, ellipsoid_radii, sphere_pairs, ell_pairs, b, p)
 
 
 def phi_self(

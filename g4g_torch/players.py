@@ -326,21 +326,58 @@ class Player1:
                                     cand: Tensor, dense: Optional[Tensor] = None) -> Tensor:
         """:meth:`escape_violation` with each escape's min over the points ``cand`` (B, E*F, k)
         only: (B, E*F), never below the exact violation. ``dense``: as in :meth:`floors`."""
+        moved, has = self.escape_moved_candidates(points, centre, delta, cand)
+        return self.escape_violation_at(ps, points, moved, has, dense)
+
+    def escape_moved_candidates(self, points: Tensor, centre: Tensor, delta: Tensor,
+                                cand: Tensor) -> Tuple[Tensor, Tensor]:
+        """The candidate points ``cand`` (B, E*F, k) at each escape pose, which do not depend on
+        the hand: ((B, E*F, k, 3) moved points, (B, E*F) 1 where the escape is nonzero)."""
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
-        smooth = self.smooth_tau if self.escape_min == "smooth" else None
-        floor = self.floors(ps, points, dense)
-        out, i = [], 0
+        moved, has, i = [], [], 0
         for e in range(delta.shape[1]):
             d = delta[:, e]
-            has = (d.abs().sum(1) > 0).to(points.dtype)
+            nonzero = (d.abs().sum(1) > 0).to(points.dtype)
             for frac in self.escape_fractions:
                 sub = torch.gather(points, 1, cand[:, i].unsqueeze(-1).expand(-1, -1, 3))
-                moved = move_object(sub, centre, frac * d)
-                phi_d = E._min_pairs(self._escape_psi(ps, moved, floor), smooth)
-                out.append(torch.relu(phi_d + self.escape_margin) * has)
+                moved.append(move_object(sub, centre, frac * d))
+                has.append(nonzero)
                 i += 1
-        return torch.stack(out, dim=1)
+        return torch.stack(moved, dim=1), torch.stack(has, dim=1)
+
+    def escape_violation_at(self, ps: PointSet, points: Tensor, moved: Tensor, has: Tensor,
+                            dense: Optional[Tensor] = None) -> Tensor:
+        """(B, E) relu(min psi + margin) over the given moved points (B, E, k, 3) of each
+        escape (from :meth:`escape_moved_candidates`), zero where ``has`` (B, E) is 0; the floors
+        under contact_tol come from the nominal ``points`` (B, N, 3). One psi for all escapes."""
+        B, n_esc, k = moved.shape[:3]
+        smooth = self.smooth_tau if self.escape_min == "smooth" else None
+        floor = self.floors(ps, points, dense)
+        flat = moved.reshape(B, n_esc * k, 3)
+        KL = self.hand.K + self.hand.L
+        if self.sparse and smooth is None and KL and k:
+            # the hard min's value and gradient are those of its arg-min pair: find it without a
+            # graph, then evaluate that pair alone with one
+            with torch.no_grad():
+                v = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, flat)
+                v = v.reshape(B, KL, n_esc, k)
+                if floor is not None:
+                    v = v - floor.detach()[:, :, None, None]
+                arg = v.transpose(1, 2).reshape(B, n_esc, KL * k).argmin(2).flatten()  # (B*E,)
+                b = torch.arange(B, device=moved.device).repeat_interleave(n_esc)
+                j = torch.div(arg, k, rounding_mode="floor")
+                n = torch.arange(n_esc, device=moved.device).repeat(B) * k + arg % k
+            val = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, flat, b, j, n)
+            if floor is not None:
+                val = val - floor[b, j]
+            return torch.relu(val.reshape(B, n_esc) + self.escape_margin) * has
+        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, flat)
+        v = v.reshape(B, -1, n_esc, k)  # (B, K+L, E, k)
+        if floor is not None:
+            v = v - floor[:, :, None, None]
+        v = v.transpose(1, 2).reshape(B, n_esc, -1)  # (B, E, (K+L) k)
+        return torch.relu(E._min_pairs(v, smooth) + self.escape_margin) * has
 
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor] = None, warm: Optional[Tuple[Tensor, Tensor]] = None) -> ALResult:
@@ -425,9 +462,13 @@ class Player1:
             n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
             cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
 
+            moved = points.new_zeros(B, n_terms, k, 3)
+            has = points.new_zeros(B, n_terms)
+
             def on_outer(w, idx):
                 ps = self.hand(*state.subset(idx).pose(w))
                 cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k)
+                moved[idx], has[idx] = self.escape_moved_candidates(points[idx], centre[idx], delta[idx], cand[idx])
 
         screen = change = None
         if self.sparse and self.screen_margin and self.contact_tol <= 0 and (delta is None or restrict):
@@ -460,10 +501,15 @@ class Player1:
             else:  # the nominal psi without a graph, once for the nominal terms and the floors
                 rows, cols, vals, dense = E.psi_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
                                                          P, E.select_penetrating, axis_push=self.axis_push)
-            tail = [_self_violation(self.hand, ps)]
+            h = self.hand  # the colliding self pairs, after the nominal pairs' columns
+            sb, sp, sv = E.phi_self_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
+                                             h.sphere_pairs, h.ellipsoid_sphere_pairs)
+            rows, cols = torch.cat([rows, sb]), torch.cat([cols, sp + (h.K + h.L) * P.shape[1]])
+            vals = torch.cat([vals, sv])
+            tail = [P.new_zeros(len(idx), 0)]
             if delta is not None:
                 d = delta[idx]
-                tail.append(self.escape_violation_restricted(ps, P, centre[idx], d, cand[idx], dense) if restrict
+                tail.append(self.escape_violation_at(ps, P, moved[idx], has[idx], dense) if restrict
                             else self.escape_violation(ps, P, centre[idx], d, dense))
             return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 

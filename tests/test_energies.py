@@ -415,3 +415,35 @@ def test_safe_norm_small_and_zero():
     assert (out < 1e-100).all()
     out.sum().backward()
     assert torch.equal(zero.grad, torch.zeros_like(zero))
+
+
+def test_phi_self_selected_equals_dense(gen):
+    """The sparse self-collision terms: the picked entries hold the dense values, and the
+    penalty over them has the dense penalty's gradient (float64 gradcheck of the pair form)."""
+    B, K, L = 3, 5, 3
+    centres = _randn(gen, B, K, 3, scale=0.04)
+    radii = _rand(gen, K, low=0.01, high=0.03)
+    foci = _randn(gen, B, L, 2, 3, scale=0.04)
+    b = _rand(gen, L, low=0.005, high=0.02)
+    sp = torch.tensor([[i, j] for i in range(K) for j in range(i + 1, K)])
+    ep = torch.tensor([[l, k] for l in range(L) for k in range(K)])
+    dense = E.phi_self_pairs(centres, radii, foci, b, sp, ep)
+    torch.testing.assert_close(E._phi_self_screen(centres, radii, foci, b, sp, ep), dense, atol=1e-13, rtol=0)
+    rows, cols, vals = E.phi_self_selected(centres, radii, foci, b, sp, ep)
+    assert 0 < rows.numel() < dense.numel()
+    assert torch.equal(torch.sort(rows * dense.shape[1] + cols).values,
+                       torch.nonzero((dense < 0).flatten()).flatten())
+    torch.testing.assert_close(vals, dense[rows, cols], atol=1e-15, rtol=0)
+    c1, f1, c2, f2 = _req(centres, foci, centres, foci)
+    torch.relu(-E.phi_self_pairs(c1, radii, f1, b, sp, ep)).square().sum().backward()
+    torch.relu(-E.phi_self_selected(c2, radii, f2, b, sp, ep)[2]).square().sum().backward()
+    torch.testing.assert_close(c1.grad, c2.grad, atol=1e-14, rtol=0)
+    torch.testing.assert_close(f1.grad, f2.grad, atol=1e-14, rtol=0)
+    assert float(c1.grad.abs().max()) > 0
+    both = torch.tensor([0, 1, 2, 0]), torch.tensor([0, sp.shape[0] + 2, 3, sp.shape[0]])
+    assert gradcheck(lambda c, f: E._self_at(c, radii, f, b, sp, ep, *both), _req(centres, foci))
+    # per-sample radii (B, K), and no pairs at all
+    rb = radii.expand(B, K)
+    torch.testing.assert_close(E._self_at(centres, rb, foci, b, sp, ep, *both), dense[both])
+    r0, c0, v0 = E.phi_self_selected(centres, radii, foci, b, None, None)
+    assert r0.numel() == c0.numel() == v0.numel() == 0

@@ -322,6 +322,33 @@ def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push, contac
     assert torch.allclose(da, db, rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.parametrize("delta,escape_points", [(False, 32), (True, 32), (True, None)])
+def test_player1_sparse_solve_equals_dense(barrett, delta, escape_points):
+    """Player 1's sparse inner stand-in (the penetrating nominal pairs, the colliding self pairs,
+    each escape's arg-min pair) drives the same solve as the dense terms, from starts with
+    penetration and self-collision."""
+    from g4g_torch.objects import ObjectModel
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    s = GraspSolver(barrett, GraspSolverCfg(p1_escape_points=escape_points))
+    B = 4
+    points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
+    gen = torch.Generator().manual_seed(5)
+    omega0 = omega0 + 0.3 * torch.randn(omega0.shape, generator=gen, dtype=DT)
+    omega0[:, 6:] = 3.0  # fingers closed hard: they collide with each other
+    d = torch.randn(B, 6, generator=gen, dtype=DT) * torch.tensor(EPS, dtype=DT) if delta else None
+    p1 = s.player1
+    _, groups = p1.terms(state, omega0, points, centre, d)
+    assert float(groups["self"].max()) > 0 and float(groups["nominal"].max()) > 0
+    settings = ALSettings(inner_iters=6, max_outer=2, min_outer=1)
+    out = []
+    for sparse in (True, False):
+        p1.sparse, p1.settings = sparse, settings
+        out.append(p1.solve(state, omega0, points, centre, d))
+    assert torch.allclose(out[0].omega, out[1].omega, atol=1e-8)
+    assert torch.allclose(out[0].violation, out[1].violation, atol=1e-10)
+
+
 @pytest.mark.parametrize("with_floor", [False, True])
 def test_player2_sparse_violation_equals_dense(with_floor):
     """Player 2's violations and their gradient, sparse against dense, with and without the
@@ -371,15 +398,15 @@ def test_player2_candidates_are_sorted_feasible_escapes():
         assert float(E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)) >= -1e-5
 
 
-@pytest.mark.parametrize("contact_tol", [0.0, 3e-3])
-def test_restricted_escape_min_is_conservative(barrett, contact_tol):
+@pytest.mark.parametrize("contact_tol,escape_min", [(0.0, "hard"), (3e-3, "hard"), (0.0, "smooth")])
+def test_restricted_escape_min_is_conservative(barrett, contact_tol, escape_min):
     """Player 1's inner solves take each escape's min over the closest points only: that min is
     never below the exact one (an escape it counts as blocked is blocked), and with k = N it is
     the exact one."""
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(contact_tol=contact_tol))
+    s = GraspSolver(barrett, GraspSolverCfg(contact_tol=contact_tol, escape_min=escape_min))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(3)
@@ -393,6 +420,15 @@ def test_restricted_escape_min_is_conservative(barrett, contact_tol):
     assert torch.all(p1.escape_violation_restricted(ps, points, centre, delta, cand) >= exact - 1e-15)
     full = p1.escape_candidates(ps, points, centre, delta, points.shape[1])
     assert torch.allclose(p1.escape_violation_restricted(ps, points, centre, delta, full), exact, atol=1e-14)
+    # the per-evaluation part alone, from the moved candidates cached per outer step, with its gradient
+    moved, has = p1.escape_moved_candidates(points, centre, delta, full)
+    assert moved.shape == (B, 3, points.shape[1], 3) and has.shape == (B, 3)
+    w = omega.clone().requires_grad_(True)
+    ps_w = barrett(*state.pose(w))
+    g_at = torch.autograd.grad(p1.escape_violation_at(ps_w, points, moved, has).sum(), w)[0]
+    g_exact = torch.autograd.grad(p1.escape_violation(barrett(*state.pose(w)), points, centre, delta).sum(), w)[0]
+    assert float(exact.max()) > 0 and float(g_exact.abs().max()) > 0  # some escape is open
+    assert torch.allclose(g_at, g_exact, atol=1e-12)
 
 
 def test_al_constraint_scale_reaches_the_same_solution_in_fewer_steps():
