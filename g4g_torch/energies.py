@@ -218,19 +218,52 @@ def psi(
     return torch.cat(parts, 1)
 
 
-def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Tensor, j: Tensor,
-            n: Tensor, axis_push: float = 0.0) -> Tensor:
+def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: Tensor, j: Tensor) -> Tensor:
+    """:func:`_psi_at` without masks: every primitive as two foci ``F0, F1`` (a sphere's both at
+    its centre), a scale ``s`` (1/2 for spheres, 1 for links) and an offset (``r`` or ``2A``):
+    ``psi = s (|p - F0| + |p - F1|) - offset``. For a sphere ``(d + d) / 2 = d`` exactly, so the
+    values and gradients are the per-kind formulas' own."""
+    parts_f, parts_o, parts_s = [], [], []
+    if centres is not None and centres.shape[1]:
+        B, K = centres.shape[:2]
+        parts_f.append(centres.unsqueeze(2).expand(B, K, 2, 3))
+        parts_o.append(_like(sphere_radii, centres).expand(B, K))
+        parts_s.append(centres.new_full((K,), 0.5))
+    if foci is not None and foci.shape[1]:
+        B, L = foci.shape[:2]
+        parts_f.append(foci)
+        parts_o.append(2.0 * ellipsoid_semi_major(foci, ellipsoid_radii))
+        parts_s.append(foci.new_ones(L))
+    F = torch.cat(parts_f, 1) if len(parts_f) > 1 else parts_f[0]
+    off = torch.cat(parts_o, 1) if len(parts_o) > 1 else parts_o[0]
+    scale = torch.cat(parts_s) if len(parts_s) > 1 else parts_s[0]
+    KL = F.shape[1]
+    flat = b * KL + j
+    f = F.reshape(-1, 2, 3).index_select(0, flat)  # (S, 2, 3)
+    dist = safe_norm(p.unsqueeze(1) - f)  # (S, 2)
+    return scale.index_select(0, j) * (dist[:, 0] + dist[:, 1]) - off.reshape(-1).index_select(0, flat)
+
+
+def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Optional[Tensor], b: Tensor, j: Tensor,
+            n: Optional[Tensor], axis_push: float = 0.0, pair_points: Optional[Tensor] = None) -> Tensor:
     """psi of selected pairs: sample b, primitive j (spheres first, then ellipsoids), point n.
 
     Each pair is evaluated on its own (exact norms, no matmul form), so the autograd graph
-    holds only the selected pairs.
+    holds only the selected pairs. ``pair_points`` (S, 3): each pair's point itself, instead of
+    ``points[b, n]`` (then ``points`` and ``n`` are not used).
 
     Returns:
         (S,) for index tensors b, j, n of shape (S,).
     """
     K = 0 if centres is None else centres.shape[1]
-    out = points.new_zeros(b.shape[0])
-    p = points[b, n]  # (S, 3)
+    if pair_points is None:
+        N = points.shape[-2]
+        p = points.reshape(-1, 3).index_select(0, b * N + n) if points.is_contiguous() else points[b, n]
+    else:
+        p = pair_points  # (S, 3)
+    if axis_push <= 0 and b.numel():
+        return _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p, b, j)
+    out = p.new_zeros(b.shape[0])
     is_s = j < K
     if K and bool(is_s.any()):
         bs, ks = b[is_s], j[is_s]

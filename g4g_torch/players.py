@@ -37,7 +37,7 @@ from torch import Tensor
 from . import energies as E
 from .al import ALResult, ALSettings, SparseViolations, augmented_lagrangian
 from .hand import HandModel, PointSet
-from .screen import PairScreen, check_margin, point_change, primitive_change
+from .screen import PairScreen, check_margin, primitive_change, rigid_change, rigid_state
 from .se3 import euler_xyz_to_matrix, se3_exp
 
 __all__ = ["RobotState", "move_object", "Player1", "Player2", "P2Result"]
@@ -117,6 +117,20 @@ def _gather_rows(keep: Tensor) -> Optional[Tensor]:
     order = torch.argsort((~keep).to(torch.int8), dim=1, stable=True)[:, :n_max]
     pos = torch.arange(n_max, device=keep.device).unsqueeze(0)
     return torch.where(pos < n_keep.unsqueeze(1), order, order[:, :1])
+
+
+class _SubsetCache:
+    """The rows ``idx`` of fixed tensors, made once per inner solve: the augmented Lagrangian
+    passes the same ``idx`` object to every evaluation of one inner solve, and a new one to the
+    next (so an identity test suffices)."""
+
+    def __init__(self, make):
+        self.make, self.idx, self.value = make, None, None
+
+    def __call__(self, idx: Tensor):
+        if idx is not self.idx:
+            self.idx, self.value = idx, self.make(idx)
+        return self.value
 
 
 class Player1:
@@ -475,18 +489,20 @@ class Player1:
             screen = PairScreen(B, self.screen_margin)
             change = primitive_change(self.hand.K, self.hand.ellipsoid_radii)
 
+        rows_of = _SubsetCache(lambda idx: (state.subset(idx), points[idx], centre[idx],
+                                            moved[idx] if restrict else None, has[idx] if restrict else None))
+
         def fn_inner(w, idx):
             """The inner stand-in: the escapes' mins over their candidate points (with
             ``escape_points``), and, sparse, the nominal pairs as the penetrating ones only."""
-            sub = state.subset(idx)
+            sub, P, c_i, moved_i, has_i = rows_of(idx)  # moved, has: set by on_outer for this idx
             trans, rot, q = sub.pose(w)
             ps = self.hand(trans, rot, q)
-            P = points[idx]
             Ps = self._surface(P)
             if not self.sparse:
                 f = E.J(ps.contacts, ps.contact_radii, Ps)
                 nominal = _collision_violation(ps, P, False, self.axis_push)
-                esc = self.escape_violation_restricted(ps, P, centre[idx], delta[idx], cand[idx])
+                esc = self.escape_violation_at(ps, P, moved_i, has_i)
                 return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
             f = E.J_active(ps.contacts, ps.contact_radii, Ps)
             if screen is not None:  # the penetrating pairs among the cached candidates (exact)
@@ -509,8 +525,8 @@ class Player1:
             tail = [P.new_zeros(len(idx), 0)]
             if delta is not None:
                 d = delta[idx]
-                tail.append(self.escape_violation_at(ps, P, moved[idx], has[idx], dense) if restrict
-                            else self.escape_violation(ps, P, centre[idx], d, dense))
+                tail.append(self.escape_violation_at(ps, P, moved_i, has_i, dense) if restrict
+                            else self.escape_violation(ps, P, c_i, d, dense))
             return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 
         return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
@@ -677,24 +693,39 @@ class Player2:
             return -scale * ((delta / eps) ** 2).sum(1), g
 
         screen = PairScreen(B * S, self.screen_margin) if self.screen_margin else None
+        c_rows = c if c.dim() == 2 else c.reshape(1, 3).expand(B * S, 3)
+        radius = (P - c_rows.unsqueeze(1)).norm(dim=-1).amax(1)  # (B*S,) for the screening bound
+        rows_of = _SubsetCache(lambda idx: (P[idx], c_rows[idx], spheres[idx], foci[idx], radius[idx],
+                                            None if tau is None else tau[idx]))
 
         def fn_inner(w, idx):
             """``fn`` with the violations as the violated pairs only (the same L_rho)."""
+            Pi, ci, si, fi, radius_i, fl = rows_of(idx)
             delta = E.s_O(w, eps)
-            moved = move_object(P[idx], c[idx] if c.dim() == 2 else c, delta)
-            fl = None if tau is None else tau[idx]
             if screen is not None:  # the violated pairs among the cached candidates (exact)
+                T = se3_exp(delta)
+                R, t = T[:, :3, :3], T[:, :3, 3]
+
                 def values(r):
-                    v = E.psi(spheres[idx[r]], ps.sphere_radii, foci[idx[r]], ps.ellipsoid_radii, moved[r].detach())
+                    moved_r = (Pi[r] - ci[r, None]) @ R[r].detach().transpose(1, 2) + (t[r] + ci[r]).detach()[:, None]
+                    v = E.psi(si[r], ps.sphere_radii, fi[r], ps.ellipsoid_radii, moved_r)
                     return v if fl is None else v - fl[r]
-                rows, cols = screen.pairs(idx, moved, point_change, values)
-                v = E.psi_pairs(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii, moved, rows, cols)
+                rows, cols = screen.pairs(idx, rigid_state(R, t, radius_i), rigid_change, values)
+                N_i = Pi.shape[1]
+                j, n = torch.div(cols, N_i, rounding_mode="floor"), cols % N_i
+                # only the selected pairs' points move with a graph
+                c_sel = ci.index_select(0, rows)
+                T_sel = T.index_select(0, rows)
+                pc = Pi.reshape(-1, 3).index_select(0, rows * N_i + n) - c_sel
+                moved = (T_sel[:, :3, :3] @ pc.unsqueeze(-1)).squeeze(-1) + T_sel[:, :3, 3] + c_sel
+                v = E._psi_at(si, ps.sphere_radii, fi, ps.ellipsoid_radii, None, rows, j, None,
+                              pair_points=moved)
             else:
+                moved = move_object(Pi, ci, delta)
                 select = E.select_penetrating if fl is None else (lambda v: v < fl)
-                rows, cols, v, _ = E.psi_selected(spheres[idx], ps.sphere_radii, foci[idx], ps.ellipsoid_radii,
-                                                  moved, select)
+                rows, cols, v, _ = E.psi_selected(si, ps.sphere_radii, fi, ps.ellipsoid_radii, moved, select)
             g = torch.relu(-v) if fl is None else torch.relu(fl[rows, cols] - v)
-            return -scale * ((delta / eps) ** 2).sum(1), SparseViolations(rows, cols, g, moved.new_zeros(len(idx), 0))
+            return -scale * ((delta / eps) ** 2).sum(1), SparseViolations(rows, cols, g, Pi.new_zeros(len(idx), 0))
 
         res = augmented_lagrangian(fn, omega0, self.settings, fn_inner=fn_inner if self.sparse else None)
         delta = E.s_O(res.omega, eps).reshape(B, S, 6)

@@ -14,7 +14,9 @@ Bounds (values in metres, ``psi`` of :mod:`g4g_torch.energies`):
 * a sphere's ``|p - c| - r`` moves by at most ``|dc|`` when its centre moves by ``dc``;
 * a link's ``|p - f0| + |p - f1| - 2A`` by at most ``|df0| + |df1| + 2 |dA|``;
 * for a fixed hand and moving points, every value by at most ``2 |dp|`` (twice the largest point
-  displacement: each focal distance is 1-Lipschitz in the point).
+  displacement: each focal distance is 1-Lipschitz in the point); for points moved rigidly,
+  ``p' = R (p - c) + t + c``, that displacement is at most ``|dR|_F rho + |dt|`` with ``rho`` the
+  largest ``|p - c|``.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ from torch import Tensor
 
 from . import energies as E
 
-__all__ = ["PairScreen", "primitive_change", "point_change", "check_margin"]
+__all__ = ["PairScreen", "primitive_change", "point_change", "rigid_change", "rigid_state", "check_margin"]
 
 
 def check_margin(margin: Optional[float], name: str = "screen_margin") -> Optional[float]:
@@ -60,7 +62,7 @@ class PairScreen:
         """Candidate pairs of the rows ``idx``: a superset of the pairs whose value is below 0.
 
         Args:
-            idx: (b,) long, rows of the batch.
+            idx: (b,) long, rows of the batch, sorted and without repeats.
             state: (b, ...) the state the values depend on, for these rows now (no graph).
             change: (state (r, ...), reference (r, ...)) -> (r,) an upper bound on how far any
                 pair's value of a row has moved between the two.
@@ -78,10 +80,14 @@ class PairScreen:
                 self.rows = torch.zeros(0, dtype=torch.long, device=dev)
                 self.cols = torch.zeros(0, dtype=torch.long, device=dev)
             self.calls += 1
-            stale = ~self.has[idx]
-            fresh = torch.nonzero(~stale).flatten()
-            if fresh.numel():
-                stale[fresh] = change(state[fresh], self.ref[idx[fresh]]) >= self.margin
+            every = b == self.num_rows  # idx is sorted and unique, so then it is every row in order
+            if every and bool(self.has.all()):
+                stale = change(state, self.ref) >= self.margin
+            else:
+                stale = ~self.has[idx]
+                fresh = torch.nonzero(~stale).flatten()
+                if fresh.numel():
+                    stale[fresh] = change(state[fresh], self.ref[idx[fresh]]) >= self.margin
             r = torch.nonzero(stale).flatten()
             if r.numel():
                 g = idx[r]
@@ -95,6 +101,8 @@ class PairScreen:
                 self.ref[g] = state[r]
                 self.has[g] = True
                 self.screened += int(r.numel())
+            if every:
+                return self.rows, self.cols
             pos = torch.full((self.num_rows,), -1, dtype=torch.long, device=dev)
             pos[idx] = torch.arange(b, device=dev)
             loc = pos[self.rows]
@@ -122,3 +130,16 @@ def primitive_change(K: int, ellipsoid_radii) -> Callable[[Tensor, Tensor], Tens
 def point_change(now: Tensor, ref: Tensor) -> Tensor:
     """The bound for a fixed hand against moving points (r, N, 3): ``2 max_n |dp_n|`` (r,)."""
     return 2.0 * (now - ref).norm(dim=-1).amax(1)
+
+
+def rigid_state(rot: Tensor, trans: Tensor, radius: Tensor) -> Tensor:
+    """(r, 13) the screening state of points moved rigidly by rotations (r, 3, 3) and
+    translations (r, 3), with ``radius`` (r,) the largest distance of a row's points from the
+    centre the rotation acts about (for :func:`rigid_change`)."""
+    return torch.cat([rot.reshape(-1, 9), trans, radius.reshape(-1, 1)], dim=1)
+
+
+def rigid_change(now: Tensor, ref: Tensor) -> Tensor:
+    """The bound for a fixed hand against rigidly moved points, from :func:`rigid_state`:
+    ``2 (|dR|_F rho + |dt|)`` (r,), which bounds :func:`point_change` without the points."""
+    return 2.0 * ((now[:, :9] - ref[:, :9]).norm(dim=1) * now[:, 12] + (now[:, 9:12] - ref[:, 9:12]).norm(dim=1))

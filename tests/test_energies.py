@@ -447,3 +447,27 @@ def test_phi_self_selected_equals_dense(gen):
     torch.testing.assert_close(E._self_at(centres, rb, foci, b, sp, ep, *both), dense[both])
     r0, c0, v0 = E.phi_self_selected(centres, radii, foci, b, None, None)
     assert r0.numel() == c0.numel() == v0.numel() == 0
+
+
+@pytest.mark.parametrize("per_sample_radii", [False, True])
+def test_psi_pairs_equal_the_dense_psi(scene, gen, per_sample_radii):
+    """The per-pair form (spheres and links through one formula) holds psi's values, has the
+    dense penalty's gradient, and passes a float64 gradcheck; so does the axis-push form."""
+    c, r, f, b, pts = _geometry(scene)
+    if per_sample_radii:
+        r, b = r.expand(4, -1).clone(), b.expand(4, -1).clone()
+    dense = E.psi(c, r, f, b, pts)
+    B, P = dense.shape
+    rows = torch.randint(0, B, (40,), generator=gen)
+    cols = torch.randint(0, P, (40,), generator=gen)
+    torch.testing.assert_close(E.psi_pairs(c, r, f, b, pts, rows, cols), dense[rows, cols], atol=1e-13, rtol=0)
+    c1, f1, c2, f2 = _req(c, f, c, f)
+    allp = torch.arange(B).repeat_interleave(P), torch.arange(P).repeat(B)
+    (E.psi(c1, r, f1, b, pts) ** 2).sum().backward()
+    (E.psi_pairs(c2, r, f2, b, pts, *allp) ** 2).sum().backward()
+    torch.testing.assert_close(c1.grad, c2.grad, atol=1e-12, rtol=0)
+    torch.testing.assert_close(f1.grad, f2.grad, atol=1e-12, rtol=0)
+    assert gradcheck(lambda c_, f_, p_: E.psi_pairs(c_, r, f_, b, p_, rows, cols), _req(c, f, pts))
+    pushed = E.psi(c, r, f, b, pts, axis_push=1.0)
+    torch.testing.assert_close(E.psi_pairs(c, r, f, b, pts, rows, cols, axis_push=1.0), pushed[rows, cols],
+                               atol=1e-13, rtol=0)

@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from g4g_torch import energies as E
-from g4g_torch.screen import PairScreen, point_change, primitive_change
+from g4g_torch.screen import PairScreen, point_change, primitive_change, rigid_change, rigid_state
 
 DT = torch.float64
 
@@ -90,6 +90,26 @@ def test_point_change_bounds_the_change_of_every_value():
     assert bool((diff <= point_change(moved, pts) + 1e-15).all())
 
 
+def test_rigid_change_bounds_the_point_change():
+    """Player 2 screens from its twist alone: 2 (|dR|_F rho + |dt|) bounds 2 max |dp|."""
+    from g4g_torch.players import move_object
+    from g4g_torch.se3 import se3_exp
+
+    g, c, f, pts, sr, er = scene(seed=4)
+    centre = torch.randn(pts.shape[0], 3, generator=g, dtype=DT) * 0.01
+    radius = (pts - centre[:, None]).norm(dim=-1).amax(1)
+    eps = torch.tensor([0.01] * 3 + [0.005] * 3, dtype=DT)
+    for _ in range(20):
+        d0, d1 = (torch.randn(pts.shape[0], 6, generator=g, dtype=DT) * eps for _ in range(2))
+        m0, m1 = move_object(pts, centre, d0), move_object(pts, centre, d1)
+        T0, T1 = se3_exp(d0), se3_exp(d1)
+        bound = rigid_change(rigid_state(T1[:, :3, :3], T1[:, :3, 3], radius),
+                             rigid_state(T0[:, :3, :3], T0[:, :3, 3], radius))
+        exact = point_change(m1, m0)
+        assert bool((exact <= bound + 1e-15).all())
+        assert bool((bound <= 5 * exact).all())  # and not loose
+
+
 def test_primitive_change_bounds_the_change_of_every_value():
     g, c, f, pts, sr, er = scene(seed=3)
     c2 = c + torch.randn(c.shape, generator=g, dtype=DT) * 1e-3
@@ -119,3 +139,57 @@ def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
         out.append(s.solve(load_object("mug"), num_grasps=3, seed=1))
     assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-9)
     assert torch.allclose(out[0].J, out[1].J, rtol=1e-9)
+
+
+def _lrho(f, g):
+    """sum f + 1/2 |g|^2 (mu = 0, rho = 1) for dense g (b, P) or SparseViolations."""
+    from g4g_torch.al import SparseViolations
+    if isinstance(g, SparseViolations):
+        return f.sum() + 0.5 * (g.values ** 2).sum() + 0.5 * (g.tail ** 2).sum()
+    return f.sum() + 0.5 * (g ** 2).sum()
+
+
+@pytest.mark.parametrize("player,contact_tol,escape", [(2, 0.0, False), (2, 3e-3, False), (1, 0.0, False),
+                                                     (1, 0.0, True), (1, 3e-3, True)])
+def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player, contact_tol, escape):
+    # each player's inner stand-in (cached screening, sparse pairs, the escape's arg-min pair)
+    # against its dense terms at the states of a random walk with jumps: the same L_rho and
+    # gradient at every step. (Player 1's escape is unrestricted here: restricted to candidate
+    # points it is conservative, not equal, tested in test_players.)
+    import g4g_torch.players as P
+    from g4g_torch.objects import load_object
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", num_points=128, W1=2, contact_tol=contact_tol,
+                                              p1_escape_points=None))
+    obj = load_object("mug")
+    r = s.solve(obj, num_grasps=3, seed=1)
+    points, centre, state, omega0 = s.prepare(obj, 3, 1)
+    caught = []
+
+    def catch(fn, omega, settings, **kw):
+        caught.append((fn, kw.get("fn_inner"), omega))
+        raise StopIteration
+    monkeypatch.setattr(P, "augmented_lagrangian", catch)
+    with pytest.raises(StopIteration):
+        if player == 2:
+            s.player2.solve(s.hand, s.hand(r.qpos[:, :3], r.qpos[:, 3:7], r.qpos[:, 7:]), points, centre)
+        else:
+            delta = torch.tensor([[0.008, -0.006, 0.004, 0.003, -0.002, 0.004]], dtype=DT).expand(3, 6)
+            s.player1.solve(state, omega0, points, centre, delta if escape else None)
+    fn, fn_inner, w = caught[0]
+    g = torch.Generator().manual_seed(7)
+    idx = torch.arange(w.shape[0])
+    violated = 0
+    for step in range(40):
+        w = w + torch.randn(w.shape, generator=g, dtype=DT) * (0.5 if step % 10 == 9 else 0.02)
+        out = []
+        for f_ in (fn_inner, fn):
+            wr = w.clone().requires_grad_(True)
+            loss = _lrho(*f_(wr, idx))
+            out.append((loss.detach(), torch.autograd.grad(loss, wr)[0]))
+        (la, ga), (lb, gb) = out
+        violated += int(bool((fn(w, idx)[1] > 0).any()))
+        assert torch.allclose(la, lb, rtol=1e-10, atol=1e-15), step
+        assert torch.allclose(ga, gb, rtol=1e-8, atol=1e-12), step
+    assert violated >= 10
