@@ -237,3 +237,18 @@ def test_cmap_dataset_split(reference_dir):
     man = json.loads((root / "manifest.json").read_text())
     ext = np.array([o["extents_m"] for o in man["objects"]])
     assert 0.02 < ext.max(axis=1).min() and ext.max() < 0.5  # metres: 2 cm to 50 cm
+
+
+def test_game_report_quick_in_batches(tmp_path):
+    """game_report.py solves an object's grasps in solves of --batch grasps (seed + k for the
+    k-th) and writes one certified row per grasp."""
+    G = _module("game_report")
+    out = tmp_path / "rep"
+    assert G.main(["--quick", "--batch", "1", "--methods", "game", "--certify-starts", "4", "--out", str(out)]) == 0
+    rows = read_csv(out / "grasps.csv")
+    assert [int(r["grasp"]) for r in rows] == [0, 1]
+    assert all(float(r["escape_normalised"]) >= 0 for r in rows)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["batch"] == 1 and summary["results"]["barrett"]["game"]["n"] == 2
+    with pytest.raises(SystemExit, match="--batch"):
+        G.main(["--quick", "--batch", "0", "--out", str(tmp_path / "bad")])
