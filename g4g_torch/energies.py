@@ -537,27 +537,16 @@ def phi_self_pairs(
 def _self_at(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor], ellipsoid_radii: TensorLike,
              sphere_pairs: Tensor, ellipsoid_sphere_pairs: Tensor, b: Tensor, p: Tensor) -> Tensor:
     """:func:`phi_self_pairs` at the entries (sample b (S,), column p (S,)) only, with a graph
-    over them alone: (S,). The same arithmetic per entry as the dense form."""
+    over them alone: (S,). Each pair is a point (a sphere's centre) against a primitive, through
+    :func:`_psi_at_unified`, less ``w r`` of the point's sphere (w = 1 for sphere-sphere pairs,
+    2 for ellipsoid-sphere pairs); the same values as the dense form, within rounding."""
     radii = _like(sphere_radii, centres)
-    P = sphere_pairs.shape[0]
-    out = centres.new_zeros(b.shape[0])
-    is_s = p < P
-    if P and bool(is_s.any()):
-        bs, ps = b[is_s], p[is_s]
-        i, j = sphere_pairs[ps, 0], sphere_pairs[ps, 1]
-        r_i, r_j = (radii[bs, i], radii[bs, j]) if radii.dim() == 2 else (radii[i], radii[j])
-        val = safe_norm(centres[bs, i] - centres[bs, j]) - (r_i + r_j)
-        out = out.index_put((is_s.nonzero().flatten(),), val)
-    is_e = ~is_s
-    if bool(is_e.any()):
-        be, q = b[is_e], p[is_e] - P
-        l, k = ellipsoid_sphere_pairs[q, 0], ellipsoid_sphere_pairs[q, 1]
-        c, f = centres[be, k], foci[be, l]  # (S_e, 3), (S_e, 2, 3)
-        r_k = radii[be, k] if radii.dim() == 2 else radii[k]
-        A = ellipsoid_semi_major(foci, ellipsoid_radii)[be, l]
-        val = safe_norm(c - f[:, 0]) + safe_norm(c - f[:, 1]) - 2.0 * A - 2.0 * r_k
-        out = out.index_put((is_e.nonzero().flatten(),), val)
-    return out
+    K = centres.shape[1]
+    point = torch.cat([sphere_pairs[:, 0], ellipsoid_sphere_pairs[:, 1]]).index_select(0, p)
+    prim = torch.cat([sphere_pairs[:, 1], K + ellipsoid_sphere_pairs[:, 0]]).index_select(0, p)
+    w = (p >= sphere_pairs.shape[0]).to(centres.dtype) + 1.0
+    r = radii[b, point] if radii.dim() == 2 else radii.index_select(0, point)
+    return _psi_at_unified(centres, radii, foci, ellipsoid_radii, centres[b, point], b, prim) - w * r
 
 
 def _phi_self_screen(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor], ellipsoid_radii: TensorLike,
