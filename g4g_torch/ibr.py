@@ -66,7 +66,7 @@ def _cos(a: Tensor, b: Tensor) -> Tensor:
 
 def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
         settings: IBRSettings = IBRSettings(), on_round: Optional[Callable[[int, Dict], None]] = None,
-        nominal_tol: float = 1e-4) -> IBROutcome:
+        nominal_tol: float = 1e-4, normals: Optional[Tensor] = None) -> IBROutcome:
     """Play the game for a batch.
 
     Args:
@@ -76,6 +76,8 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         points: (B, N, 3) object points; centre: (B, 3) object centre.
         on_round: called with (t, stats) after each round (e.g. a TensorBoard logger).
         nominal_tol: penetration (m) below which a Player-1 iterate counts as free of it.
+        normals: (B, N, 3) the points' outward normals (zeros for interior points), for Player 1's
+            ``escape_leading``; None: not used.
     """
     B = omega0.shape[0]
     dev, dt = omega0.device, omega0.dtype
@@ -104,6 +106,8 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         kw = {}
         if settings.warm_start and p1_mu is not None:
             kw["warm"] = (p1_mu[idx], (p1_rho[idx] / settings.warm_rho_divisor).clamp_min(p1.settings.rho0))
+        if normals is not None:
+            kw["normals"] = normals[idx]
         r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked, **kw)
         if settings.warm_start and getattr(r1, "mu", None) is not None:
             if p1_mu is None:
@@ -161,6 +165,7 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         stats = {
             "round": t,
             "active": int(idx.numel()),
+            "idx": idx.detach().cpu(),  #: (b,) the samples played this round (the rows of the per-sample entries)
             "delta_norm": n_new.detach().cpu(),
             "J": f.detach().cpu(),
             "violation_nominal": pen.detach().cpu(),

@@ -531,17 +531,23 @@ class ObjectModel:
         return self._interior.to(device=self.surface_points.device)
 
     def sample_cloud(self, n: int, n_interior: int = 0, generator: torch.Generator | None = None,
-                     batch: int | None = None, device=None, dtype: torch.dtype = torch.float32) -> torch.Tensor:
+                     batch: int | None = None, device=None, dtype: torch.dtype = torch.float32,
+                     return_normals: bool = False):
         """:meth:`sample_points` (``n`` surface points, drawn first from ``generator``), followed
         by ``n_interior`` of :meth:`interior_points` drawn from the same generator (with
         replacement when the pool is smaller). Returns ``(n + n_interior, 3)`` or
         ``(batch, n + n_interior, 3)``; with ``n_interior = 0`` exactly :meth:`sample_points`.
+        With ``return_normals`` also the points' outward normals, zeros for the interior points
+        (the same draws either way).
         """
         if isinstance(n_interior, bool) or not isinstance(n_interior, (int, np.integer)) or n_interior < 0:
             raise ObjectError(f"{self._label}: n_interior must be an int >= 0, got {n_interior!r}")
-        pts = self.sample_points(n, generator=generator, batch=batch, device=device, dtype=dtype)
+        pts = self.sample_points(n, generator=generator, batch=batch, device=device, dtype=dtype,
+                                 return_normals=return_normals)
+        if return_normals:
+            pts, nrm = pts
         if not n_interior:
-            return pts
+            return (pts, nrm) if return_normals else pts
         pool = self.interior_points()
         if pool.shape[0] == 0:
             raise ObjectError(f"{self._label}: no interior points (the object is thinner than "
@@ -555,7 +561,10 @@ class ObjectModel:
             else:
                 idx.append(torch.randint(0, P, (int(n_interior),), generator=generator))
         inner = pool[torch.stack(idx).to(pool.device)].to(device=pts.device, dtype=dtype)
-        return torch.cat([pts, inner[0] if batch is None else inner], dim=-2)
+        out = torch.cat([pts, inner[0] if batch is None else inner], dim=-2)
+        if return_normals:
+            return out, torch.cat([nrm, torch.zeros_like(out[..., nrm.shape[-2]:, :])], dim=-2)
+        return out
 
     # ---------------------------------------------------------------------- PCA
 

@@ -157,6 +157,7 @@ class Player1:
         stiff_start: a solve with nothing to block first runs with the violations weighed this
             many times more, then continues with ``settings`` (None: never, the paper).
         screen_margin: see :attr:`screen_margin` (exact either way).
+        escape_leading: see :attr:`escape_leading` (needs ``escape_points``).
     """
 
     def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
@@ -165,7 +166,7 @@ class Player1:
                  surface_points: Optional[int] = None, axis_push: float = 0.0,
                  rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
                  stiff_start: Optional[float] = None, contact_tol: float = 0.0,
-                 screen_margin: Optional[float] = 3e-3):
+                 screen_margin: Optional[float] = 3e-3, escape_leading: bool = False):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -206,6 +207,17 @@ class Player1:
         #: None: from all pairs at every evaluation
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
         #: (the closest to the hand at that escape, refreshed per outer step); None: all points
+        if escape_leading and not escape_points:
+            raise ValueError("escape_leading needs escape_points (the inner solves' candidate points)")
+        self.escape_leading = bool(escape_leading)  #: the inner solves' candidate points of an
+        #: escape are taken from its leading side only: the surface points that it moves outward,
+        #: along their normal, by at least the margin (all points in a sample where none is). A
+        #: primitive that blocks an escape at a trailing or sliding point must be inside the nominal
+        #: object there, so the plain min, whose arg-min is often such a point (the palm under an
+        #: object that lifts off it), pulls the hand into the object: the solve ends in a compromise
+        #: that neither blocks the escape nor stays out of the object. The restricted min is never
+        #: below the true one, and the violations that the multipliers and stop tests see stay
+        #: exact. Needs the points' normals (``solve(normals=...)``); False: the paper's min
 
     def _surface(self, points: Tensor) -> Tensor:
         return points if self.surface_points is None else points[:, : self.surface_points]
@@ -316,12 +328,17 @@ class Player1:
                 out.append(torch.relu(phi_d + self.escape_margin) * has)
         return torch.stack(out, dim=1)
 
-    def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int) -> Tensor:
+    def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int,
+                          normals: Optional[Tensor] = None) -> Tensor:
         """(B, E*F, k) indices of the k object points closest to the hand at each escape pose
         (closest less the floors, under contact_tol).
 
         Restricting the escape's min to them gives a min that is never below the true one, so
-        an escape it counts as blocked is blocked (the restriction is conservative)."""
+        an escape it counts as blocked is blocked (the restriction is conservative).
+
+        ``normals`` (B, N, 3), the points' outward normals (zeros for interior points): with
+        :attr:`escape_leading`, the k closest of the points that the escape moves outward by at
+        least the margin."""
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         B, N = points.shape[:2]
@@ -333,6 +350,10 @@ class Player1:
                 for frac in self.escape_fractions:
                     moved = move_object(points, centre, frac * delta[:, e])
                     clr = self._escape_psi(ps, moved, floor).reshape(B, -1, N).amin(1)
+                    if self.escape_leading and normals is not None:
+                        lead = ((moved - points) * normals).sum(-1) >= max(self.escape_margin, 1e-12)
+                        lead = lead | ~lead.any(dim=1, keepdim=True)
+                        clr = torch.where(lead, clr, torch.full_like(clr, float("inf")))
                     out.append(clr.topk(k, dim=1, largest=False).indices)
         return torch.stack(out, dim=1)
 
@@ -369,7 +390,7 @@ class Player1:
         smooth = self.smooth_tau if self.escape_min == "smooth" else None
         floor = self.floors(ps, points, dense)
         flat = moved.reshape(B, n_esc * k, 3)
-        KL = self.hand.K + self.hand.L
+        KL = ps.spheres.shape[1] + ps.foci.shape[1]
         if self.sparse and smooth is None and KL and k:
             # the hard min's value and gradient are those of its arg-min pair: find it without a
             # graph, then evaluate that pair alone with one
@@ -394,7 +415,8 @@ class Player1:
         return torch.relu(E._min_pairs(v, smooth) + self.escape_margin) * has
 
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
-              delta: Optional[Tensor] = None, warm: Optional[Tuple[Tensor, Tensor]] = None) -> ALResult:
+              delta: Optional[Tensor] = None, warm: Optional[Tuple[Tensor, Tensor]] = None,
+              normals: Optional[Tensor] = None) -> ALResult:
         """Solve P1-dagger from omega0 (B, 6+M) against object points (B, N, 3).
 
         ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
@@ -409,6 +431,7 @@ class Player1:
         With ``escape_points`` set, the inner solves evaluate each escape's min over the
         ``escape_points`` object points closest to the hand at that escape (chosen afresh at
         each outer step); the violations that the multipliers and stop tests see stay exact.
+        ``normals`` (B, N, 3): the points' outward normals, for :attr:`escape_leading`.
         """
         if delta is not None:  # escapes that are zero for every sample have nothing to block
             d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
@@ -418,9 +441,9 @@ class Player1:
         if self.stiff_start and delta is None and warm is None:
             # continuation: first with stiff penalties (the fingers approach without threading
             # through the cloud), then the paper's schedule from there (they reach their contacts)
-            first = self._solve(state, omega0, points, centre, None, None, self._stiffer(self.stiff_start))
+            first = self._solve(state, omega0, points, centre, None, None, self._stiffer(self.stiff_start), normals)
             omega0 = first.omega
-        res = self._solve(state, omega0, points, centre, delta, warm, self.settings)
+        res = self._solve(state, omega0, points, centre, delta, warm, self.settings, normals)
         if first is not None:
             res.fevals += first.fevals
             res.outer_steps += first.outer_steps
@@ -433,7 +456,8 @@ class Player1:
         # a start that ended inside the object (a link threaded through the sparse cloud while
         # the penalty was still weak) is solved again from its start with stiffer penalties
         again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
-                            None if delta is None else delta[bad], None, self._stiffer(self.rescue_scale))
+                            None if delta is None else delta[bad], None, self._stiffer(self.rescue_scale),
+                            None if normals is None else normals[bad])
         better = self.penetration(state.subset(bad), again.omega, points[bad]) < pen[bad]
         take, src = bad[better], torch.nonzero(better).flatten()
         res.omega[take], res.f[take], res.violation[take] = again.omega[src], again.f[src], again.violation[src]
@@ -456,7 +480,8 @@ class Player1:
             return E.penetration_depth(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
 
     def _solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
-               delta: Optional[Tensor], warm: Optional[Tuple[Tensor, Tensor]], settings: ALSettings) -> ALResult:
+               delta: Optional[Tensor], warm: Optional[Tuple[Tensor, Tensor]], settings: ALSettings,
+               normals: Optional[Tensor] = None) -> ALResult:
         def fn(w, idx):
             d = None if delta is None else delta[idx]
             f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
@@ -481,7 +506,8 @@ class Player1:
 
             def on_outer(w, idx):
                 ps = self.hand(*state.subset(idx).pose(w))
-                cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k)
+                cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k,
+                                                   None if normals is None else normals[idx])
                 moved[idx], has[idx] = self.escape_moved_candidates(points[idx], centre[idx], delta[idx], cand[idx])
 
         screen = change = None

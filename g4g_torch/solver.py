@@ -7,7 +7,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Callable, Dict, List, Optional, Union
 
 import torch
@@ -73,6 +73,10 @@ class GraspSolverCfg:
     #: objects x 3 grasps per hand, 32-start certificate): stalls 12 -> 3 of 18 on barrett, and the
     #: median escape |delta / eps| 2.437 -> 2.324 (barrett), 2.256 -> 2.182 (allegro), 2.362 -> 2.338
     #: (shadow), 2.449 -> 2.307 (leap)
+    p1_escape_leading: bool = False  #: Player 1's inner solves take each escape's min over the points
+    #: on its leading side only, those it moves outward by p1_escape_margin or more (a block at a
+    #: trailing point is inside the nominal object; players.Player1.escape_leading); False: all
+    #: points, the paper
     p1_stiff_start: Optional[float] = None  #: Player 1's solves with nothing to block (Player1, the
     #: game's first round) first run with the violations weighed this many times more, then with
     #: the default weights from there (a continuation); None: never
@@ -131,6 +135,9 @@ class GraspSolverCfg:
             raise ValueError(f"p2_confirm_starts must be >= 0, got {self.p2_confirm_starts!r}")
         if not float(self.contact_tol) >= 0:
             raise ValueError(f"contact_tol must be >= 0 (m), got {self.contact_tol!r}")
+        for f in fields(self):  # a switch given as a string ('False' is truthy) is an error, not True
+            if isinstance(f.default, bool) and not isinstance(getattr(self, f.name), bool):
+                raise ValueError(f"{f.name} must be true or false, got {getattr(self, f.name)!r}")
 
     @property
     def eps(self):
@@ -212,7 +219,8 @@ class GraspSolver:
                                escape_margin=self.cfg.p1_escape_margin,
                                surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
                                rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start,
-                               contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin)
+                               contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin,
+                               escape_leading=self.cfg.p1_escape_leading)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
                                contact_tol=self.cfg.contact_tol, confirm_starts=self.cfg.p2_confirm_starts,
                                confirm_below=self.cfg.ibr_eps, screen_margin=self.cfg.screen_margin)
@@ -225,13 +233,20 @@ class GraspSolver:
     def device(self):
         return self.hand.device
 
-    def prepare(self, obj: ObjectModel, num_grasps: int, seed: int):
-        """Object clouds, bounds and initial omega_R for a batch."""
+    def prepare(self, obj: ObjectModel, num_grasps: int, seed: int, with_normals: bool = False):
+        """Object clouds, bounds and initial omega_R for a batch: (points (B, N, 3), centre (B, 3),
+        state, omega0 (B, D)), and with ``with_normals`` the points' outward normals (B, N, 3) last
+        (zeros for interior points; the same draws either way)."""
         cfg, hand = self.cfg, self.hand
         dt, dev = self.dtype, self.device
         g = torch.Generator().manual_seed(int(seed))
         points = obj.sample_cloud(cfg.num_points, int(cfg.interior_points), generator=g, batch=num_grasps,
-                                  dtype=dt).to(dev)
+                                  dtype=dt, return_normals=with_normals)
+        normals = None
+        if with_normals:
+            points, normals = points[0].to(dev), points[1].to(dev)
+        else:
+            points = points.to(dev)
         centre, axes = obj.pca_frame()
         centre = centre.to(dtype=dt, device=dev)
         axes = axes.to(dtype=dt, device=dev)
@@ -246,6 +261,8 @@ class GraspSolver:
         state = RobotState(R0=R0, lower=lower, upper=upper)
         x0 = torch.cat([trans, torch.zeros(B, 3, dtype=dt, device=dev), q0], dim=1)
         omega0 = state.omega(x0)
+        if with_normals:
+            return points, centre.expand(B, 3).contiguous(), state, omega0, normals
         return points, centre.expand(B, 3).contiguous(), state, omega0
 
     def solve(self, obj: ObjectModel, num_grasps: int = 8, seed: int = 0,
@@ -263,7 +280,9 @@ class GraspSolver:
 
     def _solve(self, obj, num_grasps, seed, on_round) -> GraspResult:
         t0 = time.perf_counter()
-        points, centre, state, omega0 = self.prepare(obj, num_grasps, seed)
+        lead = self.cfg.p1_escape_leading and self.cfg.method == "game"
+        prep = self.prepare(obj, num_grasps, seed, with_normals=lead)
+        points, centre, state, omega0 = prep[:4]
         B = num_grasps
         if self.cfg.method == "game":
             out = ibr(self.player1, self.player2, state, omega0, points, centre,
@@ -272,7 +291,7 @@ class GraspSolver:
                                   block_candidates=self.cfg.p1_block_candidates,
                                   warm_start=self.cfg.p1_warm_start,
                                   warm_rho_divisor=self.cfg.p1_warm_rho_divisor),
-                      on_round=on_round)
+                      on_round=on_round, normals=prep[4] if lead else None)
             omega, delta = out.omega, out.delta
             status = [STATUS_NAMES[i] for i in out.status.tolist()]
             rounds, log = out.rounds, out.log

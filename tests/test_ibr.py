@@ -275,3 +275,40 @@ def test_player1_stiff_start_is_a_continuation(cube):
                        p1.solve(state, omega0, points, centre, delta).omega)
     with pytest.raises(ValueError, match="stiff_start"):
         GraspSolver("barrett", GraspSolverCfg(p1_stiff_start=0.0))
+
+
+def test_escape_leading_gets_the_clouds_normals(cube, monkeypatch):
+    """With p1_escape_leading the game hands Player 1 the clouds' outward normals (the same draws
+    as without); the result is deterministic."""
+    from g4g_torch import players
+
+    s = GraspSolver("barrett", GraspSolverCfg(p1_escape_leading=True, **SMALL))
+    base = s.prepare(cube, 2, seed=3)
+    points, centre, state, omega0, normals = s.prepare(cube, 2, seed=3, with_normals=True)
+    for a, b in zip(base[:2] + base[3:], (points, centre, omega0)):
+        assert torch.equal(a, b)
+    _, _, face = cube.mesh.nearest.on_surface(points[0].numpy())
+    assert torch.allclose(normals[0], torch.as_tensor(cube.mesh.face_normals[face]), atol=1e-6)
+    seen = []
+    orig = players.Player1.solve
+
+    def solve(self, *a, **k):
+        seen.append(k.get("normals"))
+        return orig(self, *a, **k)
+
+    monkeypatch.setattr(players.Player1, "solve", solve)
+    r1 = s.solve(cube, num_grasps=2, seed=3)
+    assert seen and all(n is not None and n.shape == points.shape for n in seen)
+    r2 = s.solve(cube, num_grasps=2, seed=3)
+    assert torch.equal(r1.joint_angles, r2.joint_angles) and r1.status == r2.status
+    with pytest.raises(ValueError, match="escape_leading needs escape_points"):
+        GraspSolver("barrett", GraspSolverCfg(p1_escape_leading=True, p1_escape_points=None))
+
+
+@pytest.mark.parametrize("key", ["p1_escape_leading", "stall_on_norm", "p1_warm_start", "tune_malloc"])
+def test_solver_switches_must_be_booleans(key):
+    """'False' as a string is truthy: a switch given as anything but a bool is an error naming it."""
+    for bad in ("False", "true", 0, None):
+        with pytest.raises(ValueError, match=f"{key} must be true or false, got {bad!r}"):
+            GraspSolverCfg(**{key: bad})
+    GraspSolverCfg(**{key: True})

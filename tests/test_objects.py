@@ -510,5 +510,15 @@ def test_interior_points_lie_inside_and_make_the_object_solid():
     a = obj.sample_cloud(64, 0, generator=torch.Generator().manual_seed(3), batch=2)
     b = obj.sample_points(64, generator=torch.Generator().manual_seed(3), batch=2)
     assert torch.equal(a, b)
+    # with normals: the same draws; unit outward normals on the surface, zeros inside
+    for n_int in (0, 32):
+        plain = obj.sample_cloud(64, n_int, generator=torch.Generator().manual_seed(4), batch=2)
+        pts, nrm = obj.sample_cloud(64, n_int, generator=torch.Generator().manual_seed(4), batch=2,
+                                    return_normals=True)
+        assert torch.equal(pts, plain) and nrm.shape == pts.shape
+        assert torch.allclose(nrm[:, :64].norm(dim=-1), torch.ones(2, 64), atol=1e-5)
+        assert torch.equal(nrm[:, 64:], torch.zeros(2, n_int, 3))
+        _, _, face = obj.mesh.nearest.on_surface(pts[0, :64].double().numpy())
+        assert torch.allclose(nrm[0, :64].double(), torch.as_tensor(obj.mesh.face_normals[face]), atol=1e-5)
     with pytest.raises(ObjectError, match="n_interior"):
         obj.sample_cloud(8, -1)

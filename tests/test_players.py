@@ -491,3 +491,48 @@ def test_player2_confirms_a_firm_grasp_claim_with_more_starts():
     assert float(claim.norm[0]) > 4e-3 and float(claim.delta[0][3]) > 1e-3
     held = Player2(EPS, starts=16, contact_tol=2e-3, confirm_starts=16).solve(None, cage(gap=1e-3), pts, zero)
     assert bool(held.feasible[0]) and float(held.norm[0]) < 1e-3
+
+
+def cube_normals(points):
+    """Outward normals of cube_grid points: the axis of their largest coordinate (edges pick one)."""
+    a = points.abs().argmax(-1)
+    n = torch.zeros_like(points)
+    n.scatter_(-1, a.unsqueeze(-1), points.gather(-1, a.unsqueeze(-1)).sign())
+    return n
+
+
+def test_escape_leading_candidates_come_from_the_leading_side(barrett):
+    """With escape_leading the inner solves' candidate points of an escape are those it moves
+    outward by at least the margin: for a cube lifted off a palm sphere, the top face, not the
+    bottom face next to the palm that the plain min picks; the restricted min stays conservative."""
+    pts = cube_grid()[None]
+    nrm = cube_normals(pts)
+    palm = torch.tensor([[[0.0, 0.0, -(H + R)]]], dtype=DT)  # touching the bottom face
+    finger = torch.tensor([[[H + R + 0.01, 0.0, H]]], dtype=DT)  # 1 cm off the side, at the top edge
+    c = torch.cat([palm, finger], 1)
+    ps = PointSet(spheres=c, sphere_radii=torch.full((2,), R, dtype=DT), foci=torch.zeros(1, 0, 2, 3, dtype=DT),
+                  ellipsoid_radii=torch.zeros(0, dtype=DT), contacts=c[:, :1], contact_radii=torch.ones(1, dtype=DT))
+    centre = torch.zeros(1, 3, dtype=DT)
+    lift = torch.tensor([[0.0, 0, 0, 0, 0, 0.005]], dtype=DT)
+    plain = Player1(barrett, escape_margin=1e-4)
+    lead = Player1(barrett, escape_margin=1e-4, escape_leading=True)
+    k = 8
+    moved = move_object(pts, centre, lift)
+    outward = ((moved - pts) * nrm).sum(-1)[0]  # (N,)
+    c_plain = plain.escape_candidates(ps, pts, centre, lift, k, nrm)[0, 0]
+    c_lead = lead.escape_candidates(ps, pts, centre, lift, k, nrm)[0, 0]
+    assert torch.all(outward[c_plain] < 1e-4)  # the plain min's candidates: the bottom face, at the palm
+    assert torch.all(outward[c_lead] >= 1e-4)  # leading: the top face
+    assert torch.all(pts[0, c_lead, 2] == H)
+    exact = plain.escape_violation(ps, pts, centre, lift)
+    v_lead = lead.escape_violation_restricted(ps, pts, centre, lift, c_lead.view(1, 1, k))
+    v_plain = plain.escape_violation_restricted(ps, pts, centre, lift, c_plain.view(1, 1, k))
+    assert float(v_lead) > float(v_plain) >= float(exact) > 0  # conservative; points at the finger
+    # without normals, or with zero normals (interior points only), the candidates are the plain ones
+    assert torch.equal(lead.escape_candidates(ps, pts, centre, lift, k), c_plain.view(1, 1, k))
+    assert torch.equal(lead.escape_candidates(ps, pts, centre, lift, k, torch.zeros_like(nrm)), c_plain.view(1, 1, k))
+
+
+def test_escape_leading_needs_candidate_points(barrett):
+    with pytest.raises(ValueError, match="escape_leading needs escape_points"):
+        Player1(barrett, escape_points=None, escape_leading=True)
