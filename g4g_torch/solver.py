@@ -76,7 +76,9 @@ class GraspSolverCfg:
     p1_escape_leading: bool = False  #: Player 1's inner solves take each escape's min over the points
     #: on its leading side only, those it moves outward by p1_escape_margin or more (a block at a
     #: trailing point is inside the nominal object; players.Player1.escape_leading); False: all
-    #: points, the paper
+    #: points, the paper. Measured (6 objects x 16 grasps): shadow's failed blocks 32 -> 17 % and
+    #: stalls 15 -> 9 of 96, but its median escape |delta / eps| 2.324 -> 2.333 (barrett 2.036 ->
+    #: 2.066), so it is off by default
     p1_stiff_start: Optional[float] = None  #: Player 1's solves with nothing to block (Player1, the
     #: game's first round) first run with the violations weighed this many times more, then with
     #: the default weights from there (a continuation); None: never
@@ -104,7 +106,10 @@ class GraspSolverCfg:
     #: per sample once a Lipschitz bound on the change reaches it (exact: the same terms and
     #: gradients; g4g_torch.screen); None: among all pairs at every evaluation
     escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
-    stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|
+    stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|. Measured
+    #: (experiments/game_report.py, 6 objects x 16 grasps): it stalls games whose escapes jump between
+    #: corners of the eps box, 68 of 96 on shadow, and the median escape |delta / eps| rose 2.324 ->
+    #: 2.449 (shadow) and 2.036 -> 2.143 (barrett); False tests the change of the twist itself
     escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
     smooth_tau: float = 1e-3  #: smooth-min temperature (m)
     jitter_rotation: float = 0.2  #: init jitter (rad)

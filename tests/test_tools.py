@@ -36,3 +36,17 @@ def test_profile_game_tool():
                         "--top", "3"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert "Player 1" in r.stdout and "autograd backward" in r.stdout
+
+
+def test_p1_block_failures_tool():
+    import json
+
+    small = ["T=2", "num_points=96", "inner_iters=8", "W1=6", "W2=6"]
+    r = subprocess.run([sys.executable, str(REPO / "tools" / "p1_block_failures.py"), "--robot", "barrett",
+                        "--object", "cube_small", "--num", "2"] + [a for kv in small for a in ("--solver", kv)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert sum(out["status_counts"].values()) == 2
+    assert out["answers"] >= out["block_failed"] >= out["failed_and_penetrating"]
+    assert out["block_failed"] >= out["failed_at_a_trailing_contact"] and out["penetrating"] <= out["answers"]
