@@ -1,5 +1,6 @@
 #!/usr/bin/env python
-"""Where does a game's time go? Times Player 1 and Player 2 and prints the top functions.
+"""Where does a game's time go? Times Player 1 and Player 2, splits the L-BFGS inner solves by
+the share of the batch still running in them, and prints the top functions.
 
     python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float32]
 """
@@ -12,6 +13,8 @@ import time
 
 
 def main(argv=None) -> int:
+    import torch
+
     from g4g_torch import players
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
@@ -29,12 +32,14 @@ def main(argv=None) -> int:
     obj = load_object(args.object)
     solver.solve(obj, num_grasps=1, seed=999)  # warm-up: one-off import and allocation costs
     spent = {"Player1": 0.0, "Player2": 0.0}
+    playing = [None]  # the player whose solve is running
 
     def timed(cls, name):
         orig = cls.solve
 
         def wrapper(self, *a, **k):
             t0 = time.perf_counter()
+            playing[0] = name
             try:
                 return orig(self, *a, **k)
             finally:
@@ -43,10 +48,27 @@ def main(argv=None) -> int:
 
     timed(players.Player1, "Player1")
     timed(players.Player2, "Player2")
+    inner = []  # (player, rows, evaluations, seconds) per L-BFGS inner solve
+    step = torch.optim.LBFGS.step
+
+    def counted_step(self, closure):
+        calls = [0]
+
+        def counted():
+            calls[0] += 1
+            return closure()
+        t0 = time.perf_counter()
+        try:
+            return step(self, counted)
+        finally:
+            inner.append((playing[0], self.param_groups[0]["params"][0].shape[0], calls[0],
+                          time.perf_counter() - t0))
+    torch.optim.LBFGS.step = counted_step
     prof = cProfile.Profile()
     prof.enable()
     res = solver.solve(obj, num_grasps=args.num, seed=0)
     prof.disable()
+    torch.optim.LBFGS.step = step
     total = res.seconds
     stats = pstats.Stats(prof)
     backward = sum(v[2] for k, v in stats.stats.items() if "run_backward" in k[2])
@@ -54,6 +76,12 @@ def main(argv=None) -> int:
           f"{total:.2f} s ({total / args.num:.3f} s per grasp); Player 1 {spent['Player1'] / total:.0%}, "
           f"Player 2 {spent['Player2'] / total:.0%}, autograd backward {backward / total:.0%}; "
           f"status {res.status_counts()}")
+    full = {"Player1": args.num, "Player2": args.num * solver.cfg.p2_starts}  # P2's rows: samples x starts
+    for name, lo, hi in [("<= 10 %", 0.0, 0.1), ("10-50 %", 0.1, 0.5), ("> 50 %", 0.5, 1.0)]:
+        sel = [x for x in inner if lo * full[x[0]] < x[1] <= hi * full[x[0]]]
+        ev, sec = sum(x[2] for x in sel), sum(x[3] for x in sel)
+        print(f"inner solves with {name} of the batch running: {len(sel)}, {ev} evaluations, {sec:.2f} s "
+              f"({sec / total:.0%}), {1e3 * sec / max(ev, 1):.2f} ms per evaluation")
     out = io.StringIO()
     pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(args.top)
     print(out.getvalue().split("\n", 4)[-1], file=sys.stderr)
