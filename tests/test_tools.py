@@ -36,7 +36,7 @@ def test_profile_game_tool():
                         "--top", "3"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert "Player 1" in r.stdout and "autograd backward" in r.stdout
-    assert "inner solves with > 50 % of the batch running" in r.stdout
+    assert "inner solves with > 50 % of the batch running" in r.stdout and "rescues" in r.stdout
 
 
 def test_p1_block_failures_tool():

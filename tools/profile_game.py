@@ -48,6 +48,20 @@ def main(argv=None) -> int:
 
     timed(players.Player1, "Player1")
     timed(players.Player2, "Player2")
+    rescues = []  # (rows, seconds) of Player 1's rescue solves (stiffer settings than its own)
+    p1_solve = players.Player1._solve
+
+    def tagged_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k):
+        rescue = settings is not self.settings and self.rescue_scale is not None and \
+            settings.constraint_scale == self.settings.constraint_scale * self.rescue_scale
+        playing[0] = "Player1"
+        t0 = time.perf_counter()
+        try:
+            return p1_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k)
+        finally:
+            if rescue:
+                rescues.append((omega0.shape[0], time.perf_counter() - t0))
+    players.Player1._solve = tagged_solve
     inner = []  # (player, rows, evaluations, seconds) per L-BFGS inner solve
     step = torch.optim.LBFGS.step
 
@@ -69,6 +83,7 @@ def main(argv=None) -> int:
     res = solver.solve(obj, num_grasps=args.num, seed=0)
     prof.disable()
     torch.optim.LBFGS.step = step
+    players.Player1._solve = p1_solve
     total = res.seconds
     stats = pstats.Stats(prof)
     backward = sum(v[2] for k, v in stats.stats.items() if "run_backward" in k[2])
@@ -82,6 +97,8 @@ def main(argv=None) -> int:
         ev, sec = sum(x[2] for x in sel), sum(x[3] for x in sel)
         print(f"inner solves with {name} of the batch running: {len(sel)}, {ev} evaluations, {sec:.2f} s "
               f"({sec / total:.0%}), {1e3 * sec / max(ev, 1):.2f} ms per evaluation")
+    print(f"Player 1's rescues: {len(rescues)} solves of {sum(r for r, _ in rescues)} samples in all, "
+          f"{sum(t for _, t in rescues):.2f} s ({sum(t for _, t in rescues) / total:.0%})")
     out = io.StringIO()
     pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(args.top)
     print(out.getvalue().split("\n", 4)[-1], file=sys.stderr)
