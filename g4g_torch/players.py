@@ -213,11 +213,12 @@ class Player1:
         #: escape are taken from its leading side only: the surface points that it moves outward,
         #: along their normal, by at least the margin (all points in a sample where none is). A
         #: primitive that blocks an escape at a trailing or sliding point must be inside the nominal
-        #: object there, so the plain min, whose arg-min is often such a point (the palm under an
-        #: object that lifts off it), pulls the hand into the object: the solve ends in a compromise
-        #: that neither blocks the escape nor stays out of the object. The restricted min is never
-        #: below the true one, and the violations that the multipliers and stop tests see stay
-        #: exact. Needs the points' normals (``solve(normals=...)``); False: the paper's min
+        #: object there, so the plain min, whose arg-min is often such a point (ShadowHand's
+        #: thumb, when the object moves away from it), pulls the hand into the object: the solve
+        #: ends in a compromise that neither blocks the escape nor stays out of the object. The
+        #: restricted min is never below the true one, and the violations that the multipliers and
+        #: stop tests see stay exact. Needs the points' normals (``solve(normals=...)``); False: the
+        #: paper's min
 
     def _surface(self, points: Tensor) -> Tensor:
         return points if self.surface_points is None else points[:, : self.surface_points]

@@ -7,7 +7,8 @@ checks every Player-1 answer to a nonzero escape at its end (exact terms, all po
 Per answer: the block failed (escape violation above C_tol), the hand penetrates the nominal object
 (by more than 0.1 mm), and the escape's arg-min primitive is itself inside the nominal object at its
 arg-min point (a trailing contact: the object moves away from it, so blocking there means staying
-inside the nominal object). Prints one JSON summary.
+inside the nominal object), and the failed blocks by the escape's arg-min primitive. Prints one
+JSON summary.
 """
 import argparse
 import json
@@ -47,6 +48,10 @@ def main(argv=None) -> int:
     finally:
         players.Player1.solve = orig
     tol = cfg.C_tol
+    conf = solver.hand.config
+    prim_names = [f"sphere {sp.frame}" for sp in conf.spheres] + \
+        [f"link {e.frames[0]}-{e.frames[1]}" for e in conf.ellipsoids]
+    by_primitive = {}  # failed blocks by the escape's arg-min primitive
     n = failed = penetrating = both = trailing = 0
     with torch.no_grad():
         for p1, state, P, c, d, omega in answers:
@@ -66,9 +71,13 @@ def main(argv=None) -> int:
             penetrating += int(pen.sum())
             both += int((fail & pen).sum())
             trailing += int((fail & inside).sum())
+            for k in (arg[fail] // N).tolist():
+                by_primitive[prim_names[k]] = by_primitive.get(prim_names[k], 0) + 1
     out = {"robot": args.robot, "object": args.object, "num": args.num, "solver": args.solver,
            "answers": n, "block_failed": failed, "penetrating": penetrating, "failed_and_penetrating": both,
-           "failed_at_a_trailing_contact": trailing, "status_counts": res.status_counts()}
+           "failed_at_a_trailing_contact": trailing,
+           "failed_by_argmin_primitive": dict(sorted(by_primitive.items(), key=lambda kv: -kv[1])),
+           "status_counts": res.status_counts()}
     print(json.dumps(out))
     return 0
 
