@@ -33,6 +33,7 @@ def main(argv=None) -> int:
     solver.solve(obj, num_grasps=1, seed=999)  # warm-up: one-off import and allocation costs
     spent = {"Player1": 0.0, "Player2": 0.0}
     playing = [None]  # the player whose solve is running
+    main_done = [False]  # Player 1's solve with its own settings has ended: a later one is a rescue
 
     def timed(cls, name):
         orig = cls.solve
@@ -40,6 +41,7 @@ def main(argv=None) -> int:
         def wrapper(self, *a, **k):
             t0 = time.perf_counter()
             playing[0] = name
+            main_done[0] = False
             try:
                 return orig(self, *a, **k)
             finally:
@@ -48,17 +50,16 @@ def main(argv=None) -> int:
 
     timed(players.Player1, "Player1")
     timed(players.Player2, "Player2")
-    rescues = []  # (rows, seconds) of Player 1's rescue solves (stiffer settings than its own)
+    rescues = []  # (rows, seconds) of Player 1's rescue solves
     p1_solve = players.Player1._solve
 
     def tagged_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k):
-        rescue = settings is not self.settings and self.rescue_scale is not None and \
-            settings.constraint_scale == self.settings.constraint_scale * self.rescue_scale
-        playing[0] = "Player1"
+        rescue = main_done[0]
         t0 = time.perf_counter()
         try:
             return p1_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k)
         finally:
+            main_done[0] = main_done[0] or settings is self.settings
             if rescue:
                 rescues.append((omega0.shape[0], time.perf_counter() - t0))
     players.Player1._solve = tagged_solve
