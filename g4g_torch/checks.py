@@ -15,6 +15,7 @@ import numpy as np
 import torch
 import trimesh
 
+from .fk import FusedFK
 from .hand import HandModel
 from .kinematics import build_kinematic_tree, default_base, load_mj_model
 from .robots_registry import reference_dir
@@ -52,11 +53,12 @@ def _base_pose(d: mujoco.MjData, base_id: int):
     return d.xmat[base_id].reshape(3, 3).copy(), d.xpos[base_id].copy()
 
 
-def fk_error(hand: HandModel, n: int = 1000, seed: int = 0) -> Dict[str, float]:
+def fk_error(hand: HandModel, n: int = 1000, seed: int = 0, fk: Optional[str] = None) -> Dict[str, float]:
     """Largest FK error against ``mujoco.mj_kinematics`` on the same file.
 
     Every body and site below the base is compared, in the base frame, over ``n`` random
-    configurations within the limits.
+    configurations within the limits. ``fk``: ``"fused"`` (:class:`g4g_torch.fk.FusedFK`) or
+    ``"pk"`` (pytorch-kinematics' evaluator); default: the one the hand uses.
 
     Returns:
         dict with ``position_m`` and ``rotation_rad``.
@@ -67,11 +69,16 @@ def fk_error(hand: HandModel, n: int = 1000, seed: int = 0) -> Dict[str, float]:
     chain = copy.deepcopy(tree.chain).to(dtype=torch.float64)
     Q = random_configurations(hand, n, seed)
     q_all = Q @ tree.mimic_matrix.T + tree.mimic_offset
-    with torch.no_grad():
-        T = chain.forward_kinematics_tensor(torch.as_tensor(q_all[:, tree.pk_order]))  # (F,B,4,4)
     names = [f for f in tree.frame_body]
-    idx = chain.get_frame_indices(*names)
-    T = T[idx].numpy()
+    fk = hand.fk_backend if fk is None else fk
+    with torch.no_grad():
+        th = torch.as_tensor(q_all[:, tree.pk_order])
+        if fk == "fused":
+            T = FusedFK(chain, tree.base, names)(th).transpose(0, 1).numpy()  # (F,B,4,4)
+        elif fk == "pk":
+            T = chain.forward_kinematics_tensor(th)[chain.get_frame_indices(*names)].numpy()
+        else:
+            raise ValueError(f"fk must be 'fused' or 'pk', got {fk!r}")
     bodies, sites = [], []
     for fi, f in enumerate(names):
         if f in tree.site_frames:

@@ -16,6 +16,7 @@ import torch
 from torch import nn
 
 from .config import HandConfig, load_hand_config
+from .fk import FusedFK
 from .robots_registry import resolve_robot_config
 
 __all__ = ["PointSet", "HandModel"]
@@ -64,18 +65,25 @@ class HandModel(nn.Module):
     Args:
         config: a :class:`HandConfig`, a config path, or a shipped robot's name.
         device, dtype: where the tensors live.
-        analytical_grad: use pytorch-kinematics' analytical FK backward (fast). Set False for
-            double-backward or gradients with respect to the chain's geometry.
+        fk: ``"fused"`` (default): :class:`g4g_torch.fk.FusedFK`, which evaluates the chain's
+            structure with fixed frames folded in and plain autograd (double backward works);
+            ``"pk"``: pytorch-kinematics' ``forward_kinematics_tensor``. Both give the same
+            transforms (tested, and both against MuJoCo).
+        analytical_grad: with ``fk="pk"``, use pytorch-kinematics' analytical FK backward. Set
+            False for double-backward or gradients with respect to the chain's geometry.
     """
 
     def __init__(self, config: Union[HandConfig, str, os.PathLike], device: Union[str, torch.device] = "cpu",
-                 dtype: torch.dtype = torch.float32, analytical_grad: bool = True):
+                 dtype: torch.dtype = torch.float32, analytical_grad: bool = True, fk: str = "fused"):
         super().__init__()
+        if fk not in ("fused", "pk"):
+            raise ValueError(f"fk must be 'fused' or 'pk', got {fk!r}")
         if not isinstance(config, HandConfig):
             config = load_hand_config(resolve_robot_config(config))
         self.config = config
         self.name = config.name
         self.analytical_grad = analytical_grad
+        self.fk_backend = fk
         tree = config.tree
         self.tree = tree
         self.chain = copy.deepcopy(tree.chain).to(dtype=dtype, device=device)
@@ -108,6 +116,8 @@ class HandModel(nn.Module):
         self.register_buffer("_pk_frame_idx", pk_idx.to(device))
         self.register_buffer("_point_frame", t(point_frames, torch.long).reshape(-1))
         self.register_buffer("_point_offset", t(point_offsets).reshape(-1, 3))
+        self.fk = FusedFK(self.chain, tree.base, used, dtype=dtype, device=device)
+        self.register_buffer("_point_map", self.fk.point_map(self._point_frame, self._point_offset), persistent=False)
         self.register_buffer("sphere_radii", t([s.radius for s in config.spheres]).reshape(-1))
         self.register_buffer("ellipsoid_radii", t([e.radius for e in config.ellipsoids]).reshape(-1))
         self.register_buffer("contact_radii", t([c.radius for c in config.contacts]).reshape(-1))
@@ -200,6 +210,8 @@ class HandModel(nn.Module):
             (B, F, 4, 4) for the frames in :attr:`frame_names`.
         """
         self._check_q(q)
+        if self.fk_backend == "fused":
+            return self.fk(self.full_joint_vector(q))
         T = self.chain.forward_kinematics_tensor(self.full_joint_vector(q), analytical_grad=self.analytical_grad)
         return T[self._pk_frame_idx].transpose(0, 1)
 
@@ -223,10 +235,15 @@ class HandModel(nn.Module):
         if trans.shape != (B, 3) or R.shape[0] != B:
             raise ValueError(f"{self.name}: trans must be (B,3) and rot (B,3,3) or (B,4) with B={B}; "
                              f"got {tuple(trans.shape)} and {tuple(rot.shape)}")
-        T = self.frame_transforms(q)  # (B,F,4,4)
-        Tp = T[:, self._point_frame]  # (B,P,4,4)
-        local = (Tp[..., :3, :3] @ self._point_offset.unsqueeze(-1)).squeeze(-1) + Tp[..., :3, 3]
-        world = local @ R.transpose(1, 2) + trans.unsqueeze(1)
+        if self.fk_backend == "fused":  # the base pose is the chain's root: one product less
+            self._check_q(q)
+            world = self.fk.points(self.full_joint_vector(q), self._point_map,
+                                   torch.cat([R, trans.unsqueeze(-1)], dim=2))  # (B,P,3)
+        else:
+            T = self.frame_transforms(q)  # (B,F,4,4)
+            Tp = T[:, self._point_frame]  # (B,P,4,4)
+            local = (Tp[..., :3, :3] @ self._point_offset.unsqueeze(-1)).squeeze(-1) + Tp[..., :3, 3]
+            world = local @ R.transpose(1, 2) + trans.unsqueeze(1)
         K, L = self.K, self.L
         return PointSet(spheres=world[:, :K], sphere_radii=self.sphere_radii,
                         foci=world[:, K:K + 2 * L].reshape(B, L, 2, 3), ellipsoid_radii=self.ellipsoid_radii,

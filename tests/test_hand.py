@@ -64,9 +64,9 @@ def test_batched_equals_loop_of_singles():
         assert torch.allclose(one.contacts[0], ps.contacts[i], atol=1e-14)
 
 
-@pytest.mark.parametrize("analytical", [False, True])
-def test_gradcheck_forward(analytical):
-    hand = toy(analytical_grad=analytical)
+@pytest.mark.parametrize("fk,analytical", [("fused", True), ("pk", False), ("pk", True)])
+def test_gradcheck_forward(fk, analytical):
+    hand = toy(analytical_grad=analytical, fk=fk)
     trans, quat, q = random_state(hand, 3, seed=1)
 
     def f(t, r, qq):

@@ -15,9 +15,10 @@ HERE = Path(__file__).parent
 REF_CONFIGS = sorted((HERE / "configs").glob("ref_*.yaml"))
 
 
+@pytest.mark.parametrize("fk", ["fused", "pk"])
 @pytest.mark.parametrize("name", list_robots())
-def test_fk_matches_mujoco_shipped(name):
-    hand = HandModel.from_name(name)
+def test_fk_matches_mujoco_shipped(name, fk):
+    hand = HandModel.from_name(name, fk=fk)
     err = fk_error(hand, n=1000, seed=1)
     assert err["position_m"] < 1e-5, err
     assert err["rotation_rad"] < 1e-4, err
@@ -27,8 +28,9 @@ def test_fk_matches_mujoco_shipped(name):
 def test_fk_matches_mujoco_reference_models(cfg, reference_dir, monkeypatch):
     monkeypatch.setenv("G4G_REFERENCE_DIR", str(reference_dir))
     hand = HandModel.from_config(cfg)
-    err = fk_error(hand, n=1000, seed=2)
-    assert err["position_m"] < 1e-5, err
+    for fk in ("fused", "pk"):
+        err = fk_error(hand, n=1000, seed=2, fk=fk)
+        assert err["position_m"] < 1e-5, (fk, err)
 
 
 HINGE_POS_XML = """
