@@ -218,6 +218,65 @@ def psi(
     return torch.cat(parts, 1)
 
 
+def _squared_distances(a: Tensor, b: Tensor) -> Tensor:
+    """Pairwise squared distances a (B, M, 3), b (B, N, 3) -> (B, M, N), clamped at 0 (one
+    ``baddbmm``, as :func:`_distances` before its square root)."""
+    ones = torch.ones(a.shape[-1], dtype=a.dtype, device=a.device)
+    sq = torch.baddbmm(((a * a) @ ones).unsqueeze(-1) + ((b * b) @ ones).unsqueeze(-2), a, b.transpose(-1, -2),
+                       alpha=-2.0)
+    return sq.clamp_min(0.0)
+
+
+#: Slack (m) added to :func:`psi_below`'s threshold, far above the rounding of its square-free
+#: forms and far below any margin it is used with: the mask may only err towards ``True``.
+PSI_BELOW_SLACK = 1e-9
+
+
+def psi_below(
+    centres: Optional[Tensor],
+    sphere_radii: TensorLike,
+    foci: Optional[Tensor],
+    ellipsoid_radii: TensorLike,
+    points: Tensor,
+    thresh: TensorLike,
+) -> Tensor:
+    """``psi(...) < thresh``, without a square root: the screening test of :mod:`g4g_torch.screen`.
+
+    A sphere's ``|p - c| - r < t`` is ``r + t > 0`` and ``|p - c|^2 < (r + t)^2``. A link's
+    ``|p - f0| + |p - f1| - 2A < t`` says that p is inside the confocal ellipsoid of semi-major
+    axis ``a = A + t / 2``: with ``m`` the foci's midpoint and ``e = (f1 - f0) / 2``, that is
+    ``a > |e|`` and ``a^2 |p - m|^2 - ((p - m) . e)^2 < a^2 (a^2 - |e|^2)``. The threshold gets
+    :data:`PSI_BELOW_SLACK`, so a pair at the threshold is kept (the mask is a superset).
+
+    Args:
+        centres, sphere_radii, foci, ellipsoid_radii, points: as :func:`psi`.
+        thresh: a scalar, or a tensor that broadcasts to psi's (B, K*N + L*N).
+    Returns:
+        (B, K*N + L*N) bool, in :func:`psi`'s layout.
+    """
+    B, N = points.shape[0], points.shape[-2]
+    points = _batched_points(points, B)
+    K = 0 if centres is None else centres.shape[1]
+    L = 0 if foci is None else foci.shape[1]
+    t = _like(thresh, points) + PSI_BELOW_SLACK
+    t = t.expand(B, (K + L) * N) if t.dim() == 2 else t.reshape(-1).expand(B, (K + L) * N)
+    parts = [torch.zeros(B, 0, dtype=torch.bool, device=points.device)]
+    if K:
+        u = _like(sphere_radii, centres)[..., None] + t[:, :K * N].reshape(B, K, N)
+        parts.append(((_squared_distances(centres, points) < u * u) & (u > 0)).flatten(1))
+    if L:
+        f0, f1 = foci[:, :, 0], foci[:, :, 1]
+        m, e = 0.5 * (f0 + f1), 0.5 * (f1 - f0)  # (B, L, 3)
+        a = ellipsoid_semi_major(foci, ellipsoid_radii)[..., None] + 0.5 * t[:, K * N:].reshape(B, L, N)
+        e2 = (e * e).sum(-1, keepdim=True)  # (B, L, 1)
+        D2 = _squared_distances(m, points)
+        w = points @ e.transpose(1, 2)  # (B, N, L): p . e
+        w = w.transpose(1, 2) - (m * e).sum(-1, keepdim=True)  # (p - m) . e
+        a2 = a * a
+        parts.append(((a2 * D2 - w * w < a2 * (a2 - e2)) & (a2 > e2) & (a > 0)).flatten(1))
+    return torch.cat(parts, 1)
+
+
 def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: Tensor, j: Tensor) -> Tensor:
     """:func:`_psi_at` without masks: every primitive as two foci ``F0, F1`` (a sphere's both at
     its centre), a scale ``s`` (1/2 for spheres, 1 for links) and an offset (``r`` or ``2A``):

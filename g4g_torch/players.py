@@ -533,9 +533,9 @@ class Player1:
                 return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
             f = E.J_active(ps.contacts, ps.contact_radii, Ps)
             if screen is not None:  # the penetrating pairs among the cached candidates (exact)
-                def values(r):
-                    return E.psi(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(), ps.ellipsoid_radii,
-                                 P[r])
+                def values(r):  # the test psi < margin, without square roots
+                    return E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
+                                       ps.ellipsoid_radii, P[r], screen.margin)
                 key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
                 rows, cols = screen.pairs(idx, key, change, values)
                 vals = E.psi_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, P, rows, cols,
@@ -735,8 +735,8 @@ class Player2:
 
                 def values(r):
                     moved_r = (Pi[r] - ci[r, None]) @ R[r].detach().transpose(1, 2) + (t[r] + ci[r]).detach()[:, None]
-                    v = E.psi(si[r], ps.sphere_radii, fi[r], ps.ellipsoid_radii, moved_r)
-                    return v if fl is None else v - fl[r]
+                    thresh = screen.margin if fl is None else fl[r] + screen.margin
+                    return E.psi_below(si[r], ps.sphere_radii, fi[r], ps.ellipsoid_radii, moved_r, thresh)
                 rows, cols = screen.pairs(idx, rigid_state(R, t, radius_i), rigid_change, values)
                 N_i = Pi.shape[1]
                 j, n = torch.div(cols, N_i, rounding_mode="floor"), cols % N_i

@@ -67,7 +67,9 @@ class PairScreen:
             change: (state (r, ...), reference (r, ...)) -> (r,) an upper bound on how far any
                 pair's value of a row has moved between the two.
             values: (local rows (r,) into idx) -> (r, P) the values of all pairs of those rows at
-                ``state`` (without a graph), less their floors: a pair is selected below 0.
+                ``state`` (without a graph), less their floors: a pair is selected below 0. Or
+                a bool (r, P): already the test ``value < margin`` (e.g.
+                :func:`g4g_torch.energies.psi_below`, which needs no square root).
         Returns:
             (rows (S,) into idx, cols (S,)).
         """
@@ -92,7 +94,7 @@ class PairScreen:
             if r.numel():
                 g = idx[r]
                 v = values(r)
-                nr, nc = torch.nonzero(v < self.margin, as_tuple=True)
+                nr, nc = torch.nonzero(v if v.dtype == torch.bool else v < self.margin, as_tuple=True)
                 drop = torch.zeros(self.num_rows, dtype=torch.bool, device=dev)
                 drop[g] = True
                 keep = ~drop[self.rows]

@@ -471,3 +471,26 @@ def test_psi_pairs_equal_the_dense_psi(scene, gen, per_sample_radii):
     pushed = E.psi(c, r, f, b, pts, axis_push=1.0)
     torch.testing.assert_close(E.psi_pairs(c, r, f, b, pts, rows, cols, axis_push=1.0), pushed[rows, cols],
                                atol=1e-13, rtol=0)
+
+
+def test_psi_below_equals_the_psi_test_without_square_roots():
+    g = torch.Generator().manual_seed(11)
+    B, K, L, N = 4, 3, 5, 400
+    c = 0.03 * torch.randn(B, K, 3, generator=g, dtype=torch.float64)
+    r = 0.005 + 0.01 * torch.rand(K, generator=g, dtype=torch.float64)
+    f = 0.03 * torch.randn(B, L, 2, 3, generator=g, dtype=torch.float64)
+    f[0, 0, 1] = f[0, 0, 0]  # a link of zero length is a sphere
+    er = 0.003 + 0.01 * torch.rand(L, generator=g, dtype=torch.float64)
+    p = 0.04 * torch.randn(B, N, 3, generator=g, dtype=torch.float64)
+    v = E.psi(c, r, f, er, p)
+    for t in (0.003, 0.0, -0.002, -0.05):
+        m = E.psi_below(c, r, f, er, p, t)
+        assert m.dtype == torch.bool and m.shape == v.shape
+        assert torch.equal(m, v < t), t
+    per_pair = 0.01 * torch.rand(B, (K + L) * N, generator=g, dtype=torch.float64) - 0.005
+    assert torch.equal(E.psi_below(c, r, f, er, p, per_pair), v < per_pair)
+    assert torch.equal(E.psi_below(c, r, f, er, p, per_pair[0]), v < per_pair[0])
+    # a pair exactly at the threshold is kept (the mask errs towards True only)
+    assert E.psi_below(c, r, f, er, p, v[:, :1].clone())[:, 0].all()
+    assert torch.equal(E.psi_below(None, r, f, er, p, 0.001), E.psi(None, r, f, er, p) < 0.001)
+    assert torch.equal(E.psi_below(c, r, None, er, p, 0.001), E.psi(c, r, None, er, p) < 0.001)
