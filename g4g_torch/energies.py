@@ -33,6 +33,8 @@ coincident points.
 """
 from __future__ import annotations
 
+import math
+
 from typing import Optional, Sequence, Union
 
 import torch
@@ -242,11 +244,13 @@ def psi_below(
 ) -> Tensor:
     """``psi(...) < thresh``, without a square root: the screening test of :mod:`g4g_torch.screen`.
 
-    A sphere's ``|p - c| - r < t`` is ``r + t > 0`` and ``|p - c|^2 < (r + t)^2``. A link's
-    ``|p - f0| + |p - f1| - 2A < t`` says that p is inside the confocal ellipsoid of semi-major
-    axis ``a = A + t / 2``: with ``m`` the foci's midpoint and ``e = (f1 - f0) / 2``, that is
-    ``a > |e|`` and ``a^2 |p - m|^2 - ((p - m) . e)^2 < a^2 (a^2 - |e|^2)``. The threshold gets
-    :data:`PSI_BELOW_SLACK`, so a pair at the threshold is kept (the mask is a superset).
+    A sphere's ``|p - c| - r < t`` is ``u = r + t > 0`` and ``|p|^2 - 2 p.c < u^2 - |c|^2``. A
+    link's ``|p - f0| + |p - f1| - 2A < t`` says that p is inside the confocal ellipsoid of
+    semi-major axis ``a = A + t / 2``: with ``m`` the foci's midpoint and ``e = (f1 - f0) / 2``,
+    that is ``a > |e|`` and ``|p - m|^2 - ((p - m) . e / a)^2 < a^2 - |e|^2``. For a scalar
+    threshold each test is two or five passes over the (B, K or L, N) pairs, against ten with
+    square roots. The threshold gets :data:`PSI_BELOW_SLACK`, so a pair at the threshold is kept
+    (the mask is a superset).
 
     Args:
         centres, sphere_radii, foci, ellipsoid_radii, points: as :func:`psi`.
@@ -259,21 +263,36 @@ def psi_below(
     K = 0 if centres is None else centres.shape[1]
     L = 0 if foci is None else foci.shape[1]
     t = _like(thresh, points) + PSI_BELOW_SLACK
-    t = t.expand(B, (K + L) * N) if t.dim() == 2 else t.reshape(-1).expand(B, (K + L) * N)
+    if t.numel() == 1:  # (1, 1, 1): broadcasts over primitives and points
+        ts = te = t.reshape(1, 1, 1)
+    else:
+        t = t.expand(B, (K + L) * N) if t.dim() == 2 else t.reshape(-1).expand(B, (K + L) * N)
+        ts, te = t[:, :K * N].reshape(B, K, N), t[:, K * N:].reshape(B, L, N)
+    pt = points.transpose(1, 2)  # (B, 3, N)
+    p2 = (points * points).sum(-1).unsqueeze(1)  # (B, 1, N)
     parts = [torch.zeros(B, 0, dtype=torch.bool, device=points.device)]
     if K:
-        u = _like(sphere_radii, centres)[..., None] + t[:, :K * N].reshape(B, K, N)
-        parts.append(((_squared_distances(centres, points) < u * u) & (u > 0)).flatten(1))
+        u = _like(sphere_radii, centres)[..., None] + ts  # (B, K, 1) or (B, K, N)
+        rhs = torch.where(u > 0, u * u - (centres * centres).sum(-1, keepdim=True), -math.inf)
+        parts.append((torch.baddbmm(p2, centres, pt, alpha=-2.0) < rhs).flatten(1))
     if L:
         f0, f1 = foci[:, :, 0], foci[:, :, 1]
         m, e = 0.5 * (f0 + f1), 0.5 * (f1 - f0)  # (B, L, 3)
-        a = ellipsoid_semi_major(foci, ellipsoid_radii)[..., None] + 0.5 * t[:, K * N:].reshape(B, L, N)
-        e2 = (e * e).sum(-1, keepdim=True)  # (B, L, 1)
-        D2 = _squared_distances(m, points)
-        w = points @ e.transpose(1, 2)  # (B, N, L): p . e
-        w = w.transpose(1, 2) - (m * e).sum(-1, keepdim=True)  # (p - m) . e
-        a2 = a * a
-        parts.append(((a2 * D2 - w * w < a2 * (a2 - e2)) & (a2 > e2) & (a > 0)).flatten(1))
+        a = ellipsoid_semi_major(foci, ellipsoid_radii)[..., None] + 0.5 * te  # (B, L, 1) or (B, L, N)
+        e2 = (e * e).sum(-1, keepdim=True)
+        m2 = (m * m).sum(-1, keepdim=True)
+        ok = (a > 0) & (a * a > e2)
+        d2 = torch.baddbmm(p2, m, pt, alpha=-2.0)  # |p - m|^2 - |m|^2
+        if a.shape[-1] == 1:  # fold 1/a into e: one bmm gives (p - m) . e / a
+            ea = e / a.clamp_min(torch.finfo(a.dtype).tiny)
+            w = torch.baddbmm(-(m * ea).sum(-1, keepdim=True), ea, pt)
+            rhs = torch.where(ok, a * a - e2 - m2, -math.inf)
+            parts.append((d2 - w * w < rhs).flatten(1))
+        else:
+            w = torch.baddbmm(-(m * e).sum(-1, keepdim=True), e, pt)  # (p - m) . e
+            a2 = a * a
+            lhs = a2 * (d2 + m2) - w * w
+            parts.append(((lhs < a2 * (a2 - e2)) & ok).flatten(1))
     return torch.cat(parts, 1)
 
 
@@ -450,7 +469,9 @@ def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Ten
     """
     points = _batched_points(points, contacts.shape[0])
     with torch.no_grad():
-        nearest = _distances(contacts.detach(), points.detach()).argmin(-1)  # (B, K')
+        # the squared distances have the same arg-min (and the same clamp, so the same ties)
+        sq = _squared_distances(contacts.detach(), points.detach())
+        nearest = sq.clamp_min(torch.finfo(sq.dtype).tiny).argmin(-1)  # (B, K')
     p = torch.gather(points, 1, nearest.unsqueeze(-1).expand(-1, -1, 3))
     jk = torch.relu(safe_norm(contacts - p) - _like(contact_radii, contacts))
     return 0.5 * (jk * jk).sum(-1)

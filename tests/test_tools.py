@@ -51,3 +51,17 @@ def test_p1_block_failures_tool():
     assert sum(out["status_counts"].values()) == 2
     assert out["answers"] >= out["block_failed"] >= out["failed_and_penetrating"]
     assert out["block_failed"] >= out["failed_at_a_trailing_contact"] and out["penetrating"] <= out["answers"]
+
+
+def test_bench_fk_tool():
+    r = subprocess.run([sys.executable, str(REPO / "tools" / "bench_fk.py"), "--robots", "barrett", "--batches", "2",
+                        "--repeats", "2", "--json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    import json
+
+    rows = json.loads(r.stdout)
+    assert rows[0]["robot"] == "barrett" and rows[0]["batch"] == 2
+    assert all(rows[0][k] > 0 for k in ("pk_forward_ms", "fused_forward_ms", "fused_forward_backward_ms"))
+    bad = subprocess.run([sys.executable, str(REPO / "tools" / "bench_fk.py"), "--robots", "nohand"],
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "nohand" in bad.stderr
