@@ -3,6 +3,7 @@
 the share of the batch still running in them, and prints the top functions.
 
     python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float32]
+        [--solver KEY=VALUE ...]   (GraspSolverCfg fields, JSON values, as g4g grasp --solver)
 """
 import argparse
 import cProfile
@@ -27,8 +28,20 @@ def main(argv=None) -> int:
     ap.add_argument("--method", choices=["game", "player1"], default="game")
     ap.add_argument("--dtype", choices=["float64", "float32"], default="float64")
     ap.add_argument("--top", type=int, default=12)
+    ap.add_argument("--solver", action="append", metavar="KEY=VALUE", help="a GraspSolverCfg field (repeatable)")
     args = ap.parse_args(argv)
-    solver = GraspSolver(args.robot, GraspSolverCfg(method=args.method, T=args.rounds, dtype=args.dtype))
+    from g4g_torch.cli_generate import _parse_options
+
+    try:
+        extra = _parse_options(args.solver, "--solver")
+        bad = [k for k in extra if k not in GraspSolverCfg.__dataclass_fields__ or k in ("method", "T", "dtype")]
+        if bad:
+            raise ValueError(f"--solver {bad[0]}: not a GraspSolverCfg field to set here")
+        cfg = GraspSolverCfg(method=args.method, T=args.rounds, dtype=args.dtype, **extra)
+    except ValueError as e:
+        print(f"profile_game: {e}", file=sys.stderr)
+        return 2
+    solver = GraspSolver(args.robot, cfg)
     obj = load_object(args.object)
     solver.solve(obj, num_grasps=1, seed=999)  # warm-up: one-off import and allocation costs
     spent = {"Player1": 0.0, "Player2": 0.0}
