@@ -109,10 +109,16 @@ def _distances(a: Tensor, b: Tensor) -> Tensor:
     scales. (The squared norms are matrix-vector products: a sum over a last dimension of 3 and
     elementwise arithmetic on the transposed layout of a bmm's output are several times slower.)
     """
+    return torch.sqrt(_squared_distances(a, b, torch.finfo(a.dtype).tiny))
+
+
+def _squared_distances(a: Tensor, b: Tensor, floor: float = 0.0) -> Tensor:
+    """Pairwise squared distances a (B, M, 3), b (B, N, 3) -> (B, M, N), clamped at ``floor``:
+    :func:`_distances` before its square root."""
     ones = torch.ones(a.shape[-1], dtype=a.dtype, device=a.device)
     sq = torch.baddbmm(((a * a) @ ones).unsqueeze(-1) + ((b * b) @ ones).unsqueeze(-2), a, b.transpose(-1, -2),
                        alpha=-2.0)
-    return torch.sqrt(sq.clamp_min(torch.finfo(sq.dtype).tiny))
+    return sq.clamp_min(floor)
 
 
 def psi_sphere(centres: Tensor, radii: TensorLike, points: Tensor) -> Tensor:
@@ -218,15 +224,6 @@ def psi(
     if foci is not None:
         parts.append(psi_ellipsoid(foci, ellipsoid_radii, points, axis_push).flatten(1))
     return torch.cat(parts, 1)
-
-
-def _squared_distances(a: Tensor, b: Tensor) -> Tensor:
-    """Pairwise squared distances a (B, M, 3), b (B, N, 3) -> (B, M, N), clamped at 0 (one
-    ``baddbmm``, as :func:`_distances` before its square root)."""
-    ones = torch.ones(a.shape[-1], dtype=a.dtype, device=a.device)
-    sq = torch.baddbmm(((a * a) @ ones).unsqueeze(-1) + ((b * b) @ ones).unsqueeze(-2), a, b.transpose(-1, -2),
-                       alpha=-2.0)
-    return sq.clamp_min(0.0)
 
 
 #: Slack (m) added to :func:`psi_below`'s threshold, far above the rounding of its square-free
@@ -470,8 +467,7 @@ def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Ten
     points = _batched_points(points, contacts.shape[0])
     with torch.no_grad():
         # the squared distances have the same arg-min (and the same clamp, so the same ties)
-        sq = _squared_distances(contacts.detach(), points.detach())
-        nearest = sq.clamp_min(torch.finfo(sq.dtype).tiny).argmin(-1)  # (B, K')
+        nearest = _squared_distances(contacts.detach(), points.detach(), torch.finfo(contacts.dtype).tiny).argmin(-1)
     p = torch.gather(points, 1, nearest.unsqueeze(-1).expand(-1, -1, 3))
     jk = torch.relu(safe_norm(contacts - p) - _like(contact_radii, contacts))
     return 0.5 * (jk * jk).sum(-1)

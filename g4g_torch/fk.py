@@ -8,8 +8,9 @@ cheaper torch operations than ``Chain.forward_kinematics_tensor``:
   level by level, and each requested frame is its nearest moving ancestor times a constant.
 - A joint's local transform is linear in (sin q, 1 - cos q) for a hinge and in q for a slide:
   ``C R(a, q) = C + sin q (C K) + (1 - cos q) (C K^2)`` with K the cross-product matrix of the
-  axis a, and ``C T(a q) = C + q (C [0 a; 0 0])``. The three constant matrices are precomputed, so
-  a level costs one gather and one batched 4x4 product.
+  axis a, and ``C T(a q) = C + q (C [0 a; 0 0])``. The three constant matrices are precomputed,
+  so a level of the tree costs one plain matmul with a constant matrix and one weighted sum, on a
+  (B*3, frames*4) layout; the requested frames and points are one more matmul.
 
 Everything is plain autograd, so double backward and gradcheck work.
 :func:`g4g_torch.hand.HandModel` uses it by default (``fk="fused"``); ``fk="pk"`` uses
