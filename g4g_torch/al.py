@@ -183,7 +183,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             last_f[idx], last_v[idx] = f, v
             mu[idx] = mu_k + rho_k.unsqueeze(1) * (g * cs)
             rho[idx] = (rho_k * settings.rho_factor).clamp(max=settings.rho_max)
-            rel = (viol[idx] - v) / viol[idx].clamp_min(1e-300)
+            rel = (viol[idx] - v) / viol[idx].clamp_min(torch.finfo(v.dtype).tiny)
             feasible = v < settings.tol
             if settings.feasible_stop_min_outer and k + 1 < m_outer:
                 feasible = feasible & (f <= (f_min if f_min is not None else -float("inf")))

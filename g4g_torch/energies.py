@@ -227,7 +227,7 @@ def psi(
 
 
 #: Slack (m) added to :func:`psi_below`'s threshold, far above the rounding of its square-free
-#: forms and far below any margin it is used with: the mask may only err towards ``True``.
+#: forms in float64 and far below any margin it is used with: the mask may only err towards ``True``.
 PSI_BELOW_SLACK = 1e-9
 
 
@@ -249,12 +249,19 @@ def psi_below(
     square roots. The threshold gets :data:`PSI_BELOW_SLACK`, so a pair at the threshold is kept
     (the mask is a superset).
 
+    The square-free forms cancel: in float32 a squared distance of ~0.04 m^2 rounds by ~1e-8
+    m^2, a micrometre on a distance of 5 mm, enough to drop pairs at the threshold. Inputs in a
+    lower precision are therefore tested in float64 (the mask is the only output).
+
     Args:
         centres, sphere_radii, foci, ellipsoid_radii, points: as :func:`psi`.
         thresh: a scalar, or a tensor that broadcasts to psi's (B, K*N + L*N).
     Returns:
         (B, K*N + L*N) bool, in :func:`psi`'s layout.
     """
+    if points.dtype != torch.float64 and points.device.type != "mps":  # MPS has no float64
+        up = lambda x: x.double() if isinstance(x, Tensor) else x  # noqa: E731
+        return psi_below(up(centres), up(sphere_radii), up(foci), up(ellipsoid_radii), up(points), up(thresh))
     B, N = points.shape[0], points.shape[-2]
     points = _batched_points(points, B)
     K = 0 if centres is None else centres.shape[1]

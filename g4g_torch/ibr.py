@@ -61,7 +61,7 @@ class IBROutcome:
 
 
 def _cos(a: Tensor, b: Tensor) -> Tensor:
-    return (a * b).sum(1) / (a.norm(dim=1) * b.norm(dim=1)).clamp_min(1e-300)
+    return (a * b).sum(1) / (a.norm(dim=1) * b.norm(dim=1)).clamp_min(torch.finfo(a.dtype).tiny)
 
 
 def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,

@@ -6,6 +6,8 @@
 """
 from __future__ import annotations
 
+import copy
+
 import time
 from dataclasses import dataclass, field, fields
 from typing import Callable, Dict, List, Optional, Union
@@ -115,7 +117,11 @@ class GraspSolverCfg:
     jitter_rotation: float = 0.2  #: init jitter (rad)
     jitter_translation: float = 0.01  #: init jitter (m)
     device: str = "cpu"
-    dtype: str = "float64"
+    dtype: str = "float32"  #: 'float32' or 'float64'. Measured (experiments/game_report.py, 6 objects,
+    #: 288 grasps per hand on barrett, allegro, shadow, 96 on leap; 32-start float64 certificate):
+    #: the median escape float64 -> float32 was 0.0177 -> 0.0178 / 0.0169 -> 0.0169 / 0.0189 ->
+    #: 0.0180 / 0.0175 -> 0.0168; g4g bench (3 objects): 21 / 5 / 16 / 25 % less time per grasp
+    #: (barrett / allegro / shadow / leap; README, "Measured: speed")
     threads: Optional[int] = 1  #: torch CPU threads during a solve (restored after); None: leave as is.
     #: The tensors are small, so one thread is faster than several on a CPU.
     tune_malloc: bool = True  #: on a CPU, raise glibc's mmap and trim thresholds for this process
@@ -203,7 +209,9 @@ class GraspSolver:
     """The game (or the Player1 baseline) for one hand.
 
     Args:
-        hand: a HandModel, or a robot name / config path.
+        hand: a HandModel (used as it is when its dtype and device are the config's; otherwise
+            a copy is moved to them, and the caller's hand is left as it was), or a robot name /
+            config path.
         cfg: solver settings.
     """
 
@@ -213,7 +221,9 @@ class GraspSolver:
             tune_malloc()
         dt = getattr(torch, self.cfg.dtype)
         if isinstance(hand, HandModel):
-            hand = hand.to(device=self.cfg.device, dtype=dt)
+            if hand.dtype != dt or hand.device != torch.device(self.cfg.device):
+                # the caller's hand keeps its dtype and device (nn.Module.to works in place)
+                hand = copy.deepcopy(hand).to(device=self.cfg.device, dtype=dt)
         else:
             hand = HandModel(hand, device=self.cfg.device, dtype=dt)
         if hand.config.palm is None:
@@ -349,7 +359,11 @@ def certify_escapes(hand: HandModel, result: GraspResult, starts: int = 64, eps=
     The first mixes radians and metres as the paper's stop test does (the box's corner is
     0.0194 at the default eps); the second weighs each component by its box, as Player 2's
     objective does (the corner is sqrt(6) = 2.449). Both are ``inf`` for a stuck grasp.
+    The attack runs in float64 whatever the hand's dtype (a float64 twin of a float32 hand is
+    built from its config).
     """
+    if hand.dtype != torch.float64 and hand.device.type != "mps":  # the judge runs in float64 (MPS has none)
+        hand = HandModel(hand.config, device=hand.device, dtype=torch.float64, fk=hand.fk_backend)
     dt = hand.dtype
     eps = eps if eps is not None else [0.01] * 3 + [0.005] * 3
     p2 = Player2(eps, settings or ALSettings(), starts=starts, seed=12345, contact_tol=contact_tol)

@@ -494,3 +494,26 @@ def test_psi_below_equals_the_psi_test_without_square_roots():
     assert E.psi_below(c, r, f, er, p, v[:, :1].clone())[:, 0].all()
     assert torch.equal(E.psi_below(None, r, f, er, p, 0.001), E.psi(None, r, f, er, p) < 0.001)
     assert torch.equal(E.psi_below(c, r, None, er, p, 0.001), E.psi(c, r, None, er, p) < 0.001)
+
+
+def test_psi_below_in_float32_keeps_every_pair_below_the_threshold():
+    """Float32 inputs: points 0.3 um inside the threshold of spheres and links 0.2 m from the
+    origin (where the square-free forms in float32 drop thousands of them) are all kept, and
+    only pairs within the slack of the threshold are added."""
+    g = torch.Generator().manual_seed(12)
+    B, K, N = 4, 3, 3000
+    c = 0.2 + 0.05 * torch.randn(B, K, 3, generator=g, dtype=torch.float64)
+    r = 0.005 + 0.01 * torch.rand(K, generator=g, dtype=torch.float64)
+    f = torch.stack([c, c + 0.02 * torch.randn(B, K, 3, generator=g, dtype=torch.float64)], 2)  # links
+    d = torch.randn(B, N, 3, generator=g, dtype=torch.float64)
+    d = d / d.norm(dim=-1, keepdim=True)
+    k = torch.randint(0, K, (N,), generator=g)
+    for t in (0.003, 0.0):
+        # spheres: p = c + (r + t - 3e-7) d; links: the same about the first focus of a link of radius r
+        p = (c[:, k] + d * (r[k] + t - 3e-7)[None, :, None]).float()
+        c32, r32, f32 = c.float(), r.float(), f.float()
+        exact = E.psi(c32.double(), r32.double(), f32.double(), r32.double(), p.double())
+        m = E.psi_below(c32, r32, f32, r32, p, t)
+        assert m.shape == exact.shape and (exact < t).sum() >= B * N
+        assert not ((exact < t) & ~m).any(), t
+        assert not (m & (exact >= t + 1e-8)).any(), t

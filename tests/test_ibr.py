@@ -288,7 +288,7 @@ def test_escape_leading_gets_the_clouds_normals(cube, monkeypatch):
     for a, b in zip(base[:2] + base[3:], (points, centre, omega0)):
         assert torch.equal(a, b)
     _, _, face = cube.mesh.nearest.on_surface(points[0].numpy())
-    assert torch.allclose(normals[0], torch.as_tensor(cube.mesh.face_normals[face]), atol=1e-6)
+    assert torch.allclose(normals[0], torch.as_tensor(cube.mesh.face_normals[face], dtype=normals.dtype), atol=1e-6)
     seen = []
     orig = players.Player1.solve
 
@@ -312,3 +312,43 @@ def test_solver_switches_must_be_booleans(key):
         with pytest.raises(ValueError, match=f"{key} must be true or false, got {bad!r}"):
             GraspSolverCfg(**{key: bad})
     GraspSolverCfg(**{key: True})
+
+
+def test_float32_game_runs_in_float32_and_is_deterministic(cube):
+    """dtype='float32': the hand and the clouds are float32, the same seed gives the same grasps,
+    the answers are penetration-free to float32 precision, and a float64 certificate attacks them."""
+    from g4g_torch.hand import HandModel
+    from g4g_torch.solver import certify
+
+    s = GraspSolver("barrett", GraspSolverCfg(dtype="float32", **SMALL))
+    assert s.hand.dtype == torch.float32
+    a = s.solve(cube, num_grasps=3, seed=5)
+    b = s.solve(cube, num_grasps=3, seed=5)
+    assert a.object_points.dtype == torch.float32
+    assert torch.equal(a.joint_angles, b.joint_angles) and a.status == b.status
+    for t in (a.root_pos, a.root_quat, a.joint_angles, a.J, a.delta_norm):
+        assert torch.isfinite(t).all()
+    assert float(a.violation["nominal"].max()) < 1e-3
+    esc = certify(s.hand, a, starts=4)  # the judge runs on a float64 copy of the hand
+    assert s.hand.dtype == torch.float32
+    assert esc.dtype == torch.float64 and esc.shape == (3,)
+    assert torch.equal(esc, certify(HandModel("barrett", dtype=torch.float64), a, starts=4))
+    assert bool((torch.isinf(esc) | ((esc >= 0) & (esc <= 0.0195))).all())  # 0.0195: the eps box's corner
+
+
+def test_cosine_of_zero_twists_is_zero_in_float32():
+    from g4g_torch.ibr import _cos
+
+    z = torch.zeros(2, 6)
+    assert torch.equal(_cos(z, z), torch.zeros(2))
+
+
+def test_solver_leaves_the_callers_hand_as_it_was():
+    """GraspSolver moves a copy of a hand of another dtype (nn.Module.to would work in place)."""
+    from g4g_torch.hand import HandModel
+
+    h = HandModel("barrett", dtype=torch.float64)
+    s = GraspSolver(h, GraspSolverCfg(dtype="float32"))
+    assert h.dtype == torch.float64 and s.hand.dtype == torch.float32 and s.hand is not h
+    assert all(b.dtype == torch.float64 for b in h.buffers() if b.is_floating_point())
+    assert GraspSolver(h, GraspSolverCfg(dtype="float64")).hand is h

@@ -301,7 +301,7 @@ def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push, contac
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(escape_min=escape_min, p1_axis_push=axis_push, contact_tol=contact_tol))
+    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", escape_min=escape_min, p1_axis_push=axis_push, contact_tol=contact_tol))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(2)
@@ -330,7 +330,7 @@ def test_player1_sparse_solve_equals_dense(barrett, delta, escape_points):
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(p1_escape_points=escape_points))
+    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", p1_escape_points=escape_points))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(5)
@@ -406,7 +406,7 @@ def test_restricted_escape_min_is_conservative(barrett, contact_tol, escape_min)
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(contact_tol=contact_tol, escape_min=escape_min))
+    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", contact_tol=contact_tol, escape_min=escape_min))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(3)

@@ -135,7 +135,7 @@ def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
 
     out = []
     for margin in (3e-3, None):
-        s = GraspSolver(robot, GraspSolverCfg(method="player1", screen_margin=margin, num_points=128, W1=3))
+        s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", screen_margin=margin, num_points=128, W1=3))
         out.append(s.solve(load_object("mug"), num_grasps=3, seed=1))
     assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-9)
     assert torch.allclose(out[0].J, out[1].J, rtol=1e-9)
@@ -160,7 +160,7 @@ def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player,
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver("barrett", GraspSolverCfg(method="player1", num_points=128, W1=2, contact_tol=contact_tol,
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", num_points=128, W1=2, contact_tol=contact_tol,
                                               p1_escape_points=None))
     obj = load_object("mug")
     r = s.solve(obj, num_grasps=3, seed=1)
