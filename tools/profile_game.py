@@ -2,7 +2,7 @@
 """Where does a game's time go? Times Player 1 and Player 2, splits the L-BFGS inner solves by
 the share of the batch still running in them, and prints the top functions.
 
-    python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float32]
+    python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float64]
         [--solver KEY=VALUE ...]   (GraspSolverCfg fields, JSON values, as g4g grasp --solver)
 """
 import argparse
@@ -26,7 +26,8 @@ def main(argv=None) -> int:
     ap.add_argument("--num", type=int, default=8)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--method", choices=["game", "player1"], default="game")
-    ap.add_argument("--dtype", choices=["float64", "float32"], default="float64")
+    ap.add_argument("--dtype", choices=["float64", "float32"], default=None,
+                    help="the solver's precision (default: GraspSolverCfg's, float32)")
     ap.add_argument("--top", type=int, default=12)
     ap.add_argument("--solver", action="append", metavar="KEY=VALUE", help="a GraspSolverCfg field (repeatable)")
     args = ap.parse_args(argv)
@@ -37,7 +38,9 @@ def main(argv=None) -> int:
         bad = [k for k in extra if k not in GraspSolverCfg.__dataclass_fields__ or k in ("method", "T", "dtype")]
         if bad:
             raise ValueError(f"--solver {bad[0]}: not a GraspSolverCfg field to set here")
-        cfg = GraspSolverCfg(method=args.method, T=args.rounds, dtype=args.dtype, **extra)
+        if args.dtype is not None:
+            extra["dtype"] = args.dtype
+        cfg = GraspSolverCfg(method=args.method, T=args.rounds, **extra)
     except ValueError as e:
         print(f"profile_game: {e}", file=sys.stderr)
         return 2
@@ -101,7 +104,7 @@ def main(argv=None) -> int:
     total = res.seconds
     stats = pstats.Stats(prof)
     backward = sum(v[2] for k, v in stats.stats.items() if "run_backward" in k[2])
-    print(f"{args.robot} / {args.object} / {args.method}, {args.num} grasps, {args.rounds} rounds, {args.dtype}: "
+    print(f"{args.robot} / {args.object} / {args.method}, {args.num} grasps, {args.rounds} rounds, {cfg.dtype}: "
           f"{total:.2f} s ({total / args.num:.3f} s per grasp); Player 1 {spent['Player1'] / total:.0%}, "
           f"Player 2 {spent['Player2'] / total:.0%}, autograd backward {backward / total:.0%}; "
           f"status {res.status_counts()}")
