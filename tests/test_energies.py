@@ -497,9 +497,10 @@ def test_psi_below_equals_the_psi_test_without_square_roots():
 
 
 def test_psi_below_in_float32_keeps_every_pair_below_the_threshold():
-    """Float32 inputs: points 0.3 um inside the threshold of spheres and links 0.2 m from the
-    origin (where the square-free forms in float32 drop thousands of them) are all kept, and
-    only pairs within the slack of the threshold are added."""
+    """Float32 inputs: points 0.3 um inside the threshold of spheres 0.2 m from the origin (where
+    the square-free forms in float32 drop thousands of them) are all kept, and only pairs within
+    the slack of the threshold are added. Links (one focus at each sphere's centre) see the same
+    points at other clearances, and the same superset test."""
     g = torch.Generator().manual_seed(12)
     B, K, N = 4, 3, 3000
     c = 0.2 + 0.05 * torch.randn(B, K, 3, generator=g, dtype=torch.float64)
@@ -509,7 +510,7 @@ def test_psi_below_in_float32_keeps_every_pair_below_the_threshold():
     d = d / d.norm(dim=-1, keepdim=True)
     k = torch.randint(0, K, (N,), generator=g)
     for t in (0.003, 0.0):
-        # spheres: p = c + (r + t - 3e-7) d; links: the same about the first focus of a link of radius r
+        # p = c + (r + t - 3e-7) d: 0.3 um inside each sphere's threshold
         p = (c[:, k] + d * (r[k] + t - 3e-7)[None, :, None]).float()
         c32, r32, f32 = c.float(), r.float(), f.float()
         exact = E.psi(c32.double(), r32.double(), f32.double(), r32.double(), p.double())
