@@ -111,7 +111,7 @@ def main(argv=None) -> int:
                     secs += r.seconds
                     for i in range(r.num):
                         row = {"robot": robot, "variant": name, "object": o, "grasp": start + i,
-                               "status": r.status[i]}
+                               "seed": args.seed + k, "status": r.status[i]}
                         for sfx, (e, en) in zip(suffix, certs):
                             row["escape" + sfx], row["escape_normalised" + sfx] = float(e[i]), float(en[i])
                         rows.append({**row, "J": float(r.J[i]), "penetration_m": float(r.violation["nominal"][i]),

@@ -3,6 +3,7 @@ folder of built-in meshes, their outputs, resuming, and the consistency of the t
 import csv
 import importlib.util
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -247,8 +248,60 @@ def test_game_report_quick_in_batches(tmp_path):
     assert G.main(["--quick", "--batch", "1", "--methods", "game", "--certify-starts", "4", "--out", str(out)]) == 0
     rows = read_csv(out / "grasps.csv")
     assert [int(r["grasp"]) for r in rows] == [0, 1]
+    assert [int(r["seed"]) for r in rows] == [0, 1]  # the k-th solve's seed, pool_reports.py's solve key
     assert all(float(r["escape_normalised"]) >= 0 for r in rows)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["batch"] == 1 and summary["results"]["barrett"]["game"]["n"] == 2
     with pytest.raises(SystemExit, match="--batch"):
         G.main(["--quick", "--batch", "0", "--out", str(tmp_path / "bad")])
+
+
+def _report_csv(path, rows):
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["robot", "variant", "object", "grasp", "seed", "status", "escape",
+                                           "escape_normalised", "seconds_per_grasp"])
+        w.writeheader()
+        for r in rows:
+            w.writerow({"escape": 0.0, "grasp": 0, "seconds_per_grasp": 1.0, **r})
+
+
+def test_pool_reports_pairs_the_solves_and_pools_the_runs(tmp_path):
+    """pool_reports.py: the median difference from the baseline, its paired interval over the
+    solves (exactly the shift when a variant is the baseline shifted), the corner share, and
+    two runs pooled."""
+    P = _module("pool_reports")
+    rng = np.random.default_rng(1)
+    for run, seed in (("a", 0), ("b", 100)):
+        rows = []
+        for obj in ("cube_small", "mug", "sphere"):
+            base = rng.uniform(1.0, 2.0, 4)
+            for v, vals in (("game", base), ("up", base + 0.25), ("corner", np.full(4, math.sqrt(6.0)))):
+                rows += [{"robot": "barrett", "variant": v, "object": obj, "seed": seed,
+                          "status": "infeasible" if (v == "up" and i == 0) else "max_rounds",
+                          "escape_normalised": x} for i, x in enumerate(vals)]
+        (tmp_path / run).mkdir()
+        _report_csv(tmp_path / run / "grasps.csv", rows)
+    out = tmp_path / "pooled.json"
+    assert P.main([str(tmp_path / "a"), str(tmp_path / "b"), "--draws", "200", "--json", str(out)]) == 0
+    res = json.loads(out.read_text())["results"]["barrett"]
+    assert res["game"]["grasps"] == 24 and res["game"]["solves"] == 6
+    up = res["up"]
+    assert up["median_minus_baseline"] == pytest.approx(0.25)
+    assert up["interval_90"] == pytest.approx([0.25, 0.25])  # every paired draw shifts by 0.25
+    assert up["paired_solves"] == 6 and up["infeasible"] == 6
+    assert res["corner"]["corner_fraction"] == 1.0 and res["game"]["corner_fraction"] == 0.0
+    lo, hi = res["corner"]["interval_90"]
+    assert lo <= res["corner"]["median_minus_baseline"] <= hi and lo < hi
+
+
+def test_pool_reports_names_bad_input(tmp_path):
+    P = _module("pool_reports")
+    with pytest.raises(SystemExit, match="no such game_report CSV"):
+        P.main([str(tmp_path / "missing")])
+    (tmp_path / "bad.csv").write_text("robot,variant\nbarrett,game\n")
+    with pytest.raises(SystemExit, match=r"bad.csv: missing column\(s\)"):
+        P.main([str(tmp_path / "bad.csv")])
+    _report_csv(tmp_path / "nobase.csv", [{"robot": "barrett", "variant": "x", "object": "mug", "seed": 0,
+                                           "status": "cycle", "escape_normalised": 1.0}])
+    with pytest.raises(SystemExit, match="no baseline variant 'game'"):
+        P.main([str(tmp_path / "nobase.csv")])
