@@ -184,7 +184,7 @@ def cmd_grasp(args) -> int:
     if args.certify_starts > 0:
         escape = certify(solver.hand, res, starts=args.certify_starts, contact_tol=cert_tol).numpy()
     if args.out:
-        save_grasps(args.out, res, solver.hand, obj, cfg, escape=escape, version=__version__,
+        save_grasps(args.out, res, solver.hand, obj, solver.cfg, escape=escape, version=__version__,
                     escape_contact_tol=cert_tol)
         logger.info("wrote %s", args.out)
     def finite(x):

@@ -98,6 +98,8 @@ class HandConfig:
     reference: Optional[ReferenceSpec]
     tree: KinematicTree = field(repr=False)
     mj_model: Any = field(repr=False, default=None)
+    solver: Dict[str, Any] = field(default_factory=dict)  #: this hand's solver defaults
+    #: (:data:`SOLVER_KEYS`), applied by GraspSolver where the GraspSolverCfg leaves them open
 
     @property
     def joint_names(self) -> List[str]:
@@ -171,7 +173,10 @@ class _Ctx:
 
 
 _TOP_KEYS = ("name", "model", "base", "spheres", "ellipsoids", "contacts", "self_collision", "palm",
-             "init", "spread_joints", "reference")
+             "init", "spread_joints", "reference", "solver")
+#: the hand config's ``solver`` keys: p1_inner_iters caps Player 1's L-BFGS iterations per AL
+#: step when GraspSolverCfg.p1_inner_iters is None (a positive integer)
+SOLVER_KEYS = ("p1_inner_iters",)
 
 
 def load_hand_config(path) -> HandConfig:
@@ -349,6 +354,15 @@ def load_hand_config(path) -> HandConfig:
                             cx.string("reference.base", r["base"]) if r.get("base") is not None else None,
                             {str(k): str(v) for k, v in rj.items()})
 
+    solver = {}
+    if doc.get("solver") is not None:
+        sv = cx.mapping("solver", doc["solver"], SOLVER_KEYS)
+        for k, v in sv.items():
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise cx.fail(f"solver.{k}", v, "expected a positive integer")
+            solver[k] = int(v)
+
     return HandConfig(name=name, path=path.resolve(), model_path=model_path, base=tree.base, spheres=spheres,
                       ellipsoids=ellipsoids, contacts=contacts, self_collision_exclude=excl, palm=palm,
-                      init=init, spread_joints=spread, reference=ref, tree=tree, mj_model=mj_model)
+                      init=init, spread_joints=spread, reference=ref, tree=tree, mj_model=mj_model,
+                      solver=solver)

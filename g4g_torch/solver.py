@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Callable, Dict, List, Optional, Union
 
 import torch
@@ -49,7 +49,9 @@ class GraspSolverCfg:
     rho_factor: float = 10.0
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
-    p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step (None: inner_iters)
+    p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
+    #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
+    #: README, "Per-hand solver defaults"); GraspSolver.cfg holds the value used
     p1_constraint_scale: float = 1.0  #: Player 1's violations enter L_rho in metres / this (1e3:
     #: millimetres, so that rho_0 = 1 already weighs them against J). Measured on barrett
     #: (cube_small, cylinder_can, 8 grasps each; CPU time): 1e3 with p1_min_outer=1 halves the time
@@ -228,6 +230,9 @@ class GraspSolver:
         if hand.config.palm is None:
             raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
         self.hand = hand
+        cap = hand.config.solver.get("p1_inner_iters")
+        if self.cfg.p1_inner_iters is None and cap is not None:  # the hand's default (a copy of cfg)
+            self.cfg = replace(self.cfg, p1_inner_iters=min(int(cap), int(self.cfg.inner_iters)))
         self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,

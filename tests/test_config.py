@@ -126,3 +126,16 @@ def test_broken_model_file(cfg_dir):
     d = base_doc()
     d["model"] = "broken.xml"
     expect_error(write(cfg_dir, d), "model", "broken.xml")
+
+
+def test_solver_defaults(cfg_dir):
+    """The optional 'solver' section: the hand's Player-1 iteration cap, validated by name."""
+    assert load_hand_config(write(cfg_dir, base_doc())).solver == {}
+    doc = base_doc()
+    doc["solver"] = {"p1_inner_iters": 12}
+    assert load_hand_config(write(cfg_dir, doc)).solver == {"p1_inner_iters": 12}
+    for bad in (0, 2.5, True, "20"):
+        doc["solver"] = {"p1_inner_iters": bad}
+        expect_error(write(cfg_dir, doc), "solver.p1_inner_iters", "positive integer")
+    doc["solver"] = {"inner_iters": 5}
+    expect_error(write(cfg_dir, doc), "solver.inner_iters", "unknown key")

@@ -352,3 +352,24 @@ def test_solver_leaves_the_callers_hand_as_it_was():
     assert h.dtype == torch.float64 and s.hand.dtype == torch.float32 and s.hand is not h
     assert all(b.dtype == torch.float64 for b in h.buffers() if b.is_floating_point())
     assert GraspSolver(h, GraspSolverCfg(dtype="float64")).hand is h
+
+
+def test_hand_config_caps_player1_inner_iterations():
+    """GraspSolverCfg.p1_inner_iters = None takes inner_iters capped at the hand config's
+    solver.p1_inner_iters (the shipped Allegro's 20); a value set in the cfg wins; the caller's cfg
+    is not changed."""
+    import dataclasses
+
+    from g4g_torch.hand import HandModel
+
+    cfg = GraspSolverCfg()
+    assert GraspSolver("allegro", cfg).player1.settings.inner_iters == 20
+    assert cfg.p1_inner_iters is None
+    assert GraspSolver("barrett", cfg).player1.settings.inner_iters == cfg.inner_iters == 30
+    h = HandModel("barrett")
+    h.config = dataclasses.replace(h.config, solver={"p1_inner_iters": 12})
+    s = GraspSolver(h, cfg)
+    assert s.cfg.p1_inner_iters == 12 and s.player1.settings.inner_iters == 12
+    assert s.player2.settings.inner_iters == 30  # Player 2 keeps inner_iters
+    assert GraspSolver(h, GraspSolverCfg(inner_iters=8)).player1.settings.inner_iters == 8
+    assert GraspSolver(h, GraspSolverCfg(p1_inner_iters=25)).player1.settings.inner_iters == 25
