@@ -186,3 +186,16 @@ def test_grasp_interior_points_option(tmp_path):
     r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--interior-points", "-2",
             check=False)
     assert r.returncode == 2 and "interior_points" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_grasp_file_records_the_hands_solver_default(tmp_path):
+    """The npz's config_json holds the values the solve used: Allegro's config caps Player 1's
+    inner iterations at 20 where --solver leaves them unset; a --solver value wins."""
+    import numpy as np
+
+    for extra, want in (((), 20), (("--solver", "p1_inner_iters=7"), 7)):
+        out = tmp_path / f"a{want}.npz"
+        g4g("grasp", "--robot", "allegro", "--object", "cube_small", "--num", "1", "--method", "player1", *FAST,
+            *extra, "--certify-starts", "0", "--out", str(out))
+        with np.load(out, allow_pickle=False) as z:
+            assert json.loads(str(z["config_json"]))["p1_inner_iters"] == want
