@@ -62,20 +62,20 @@ def read_rows(sources, column):
 
 
 def paired_interval(base, other, draws, rng, level=0.9):
-    """(low, high) of median(other) - median(base) over a paired bootstrap of the solve keys.
+    """(low, high, keys) of median(other) - median(base) over a paired bootstrap of the solve keys.
 
     ``base`` and ``other``: {key: np.ndarray of the grasps' values}; only the keys both have.
     """
     keys = sorted(set(base) & set(other))
     if not keys:
-        return float("nan"), float("nan")
+        return float("nan"), float("nan"), 0
     diffs = np.empty(draws)
     for d in range(draws):
         pick = [keys[j] for j in rng.integers(0, len(keys), len(keys))]
         diffs[d] = (np.median(np.concatenate([other[k] for k in pick]))
                     - np.median(np.concatenate([base[k] for k in pick])))
     lo, hi = np.quantile(diffs, [(1 - level) / 2, (1 + level) / 2])
-    return float(lo), float(hi)
+    return float(lo), float(hi), len(keys)
 
 
 def summarise(rows, baseline, draws=2000, seed=0):
@@ -83,10 +83,10 @@ def summarise(rows, baseline, draws=2000, seed=0):
     rng = np.random.default_rng(seed)
     out = {}
     for robot in sorted({r["robot"] for r in rows}):
-        mine = [r for r in rows if r["robot"] == robot]
         groups = {}
-        for r in mine:
-            groups.setdefault(r["variant"], {}).setdefault(r["key"], []).append(r)
+        for r in rows:
+            if r["robot"] == robot:
+                groups.setdefault(r["variant"], {}).setdefault(r["key"], []).append(r)
         if baseline not in groups:
             raise SystemExit(f"pool_reports: robot {robot!r} has no baseline variant {baseline!r} "
                              f"(variants: {sorted(groups)})")
@@ -103,9 +103,8 @@ def summarise(rows, baseline, draws=2000, seed=0):
                   "infeasible": sum(r["status"] == "infeasible" for r in allr),
                   "seconds_per_grasp": float(np.mean([r["seconds"] for r in allr]))}
             if v != baseline:
-                lo, hi = paired_interval(values[baseline], values[v], draws, rng)
+                lo, hi, st["paired_solves"] = paired_interval(values[baseline], values[v], draws, rng)
                 st["interval_90"] = [lo, hi]
-                st["paired_solves"] = len(set(values[baseline]) & set(g))
             out[robot][v] = st
     return out
 
