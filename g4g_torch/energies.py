@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 
-from typing import Optional, Sequence, Union
+from typing import Optional, Sequence, Tuple, Union
 
 import torch
 from torch import Tensor
@@ -59,6 +59,7 @@ __all__ = [
     "penetration_depth",
     "phi_self_pairs",
     "phi_self_selected",
+    "self_pair_table",
     "phi_self",
     "J_k",
     "J",
@@ -218,6 +219,16 @@ def psi(
         (B, K*N + L*N): ``psi_sphere`` flattened (k major, n minor), then
         ``psi_ellipsoid`` flattened (l major, n minor).
     """
+    K = 0 if centres is None else centres.shape[1]
+    if K and foci is not None and foci.shape[1] and axis_push <= 0:
+        # one matmul-form distance for the centres and both foci: the same values, a third of
+        # the calls
+        B, L = foci.shape[:2]
+        d = _distances(torch.cat([centres, foci.transpose(1, 2).reshape(B, 2 * L, 3)], 1),
+                       _batched_points(points, B))  # (B, K + 2L, N): centres, every f0, every f1
+        sph = d[:, :K] - _like(sphere_radii, centres)[..., None]
+        ell = d[:, K:K + L] + d[:, K + L:] - 2.0 * ellipsoid_semi_major(foci, ellipsoid_radii)[..., None]
+        return torch.cat([sph.flatten(1), ell.flatten(1)], 1)
     parts = [points.new_zeros(points.shape[0], 0)]
     if centres is not None:
         parts.append(psi_sphere(centres, sphere_radii, points).flatten(1))
@@ -473,8 +484,11 @@ def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Ten
     """
     points = _batched_points(points, contacts.shape[0])
     with torch.no_grad():
-        # the squared distances have the same arg-min (and the same clamp, so the same ties)
-        nearest = _squared_distances(contacts.detach(), points.detach(), torch.finfo(contacts.dtype).tiny).argmin(-1)
+        # |p|^2 - 2 c.p: the squared distance less |c|^2, which is the same for all of a
+        # contact's points, so it has the same arg-min
+        pd = points.detach()
+        nearest = torch.baddbmm((pd * pd).sum(-1).unsqueeze(1), contacts.detach(), pd.transpose(1, 2),
+                                alpha=-2.0).argmin(-1)
     p = torch.gather(points, 1, nearest.unsqueeze(-1).expand(-1, -1, 3))
     jk = torch.relu(safe_norm(contacts - p) - _like(contact_radii, contacts))
     return 0.5 * (jk * jk).sum(-1)
@@ -617,19 +631,30 @@ def phi_self_pairs(
     return torch.cat(parts, -1)
 
 
+def self_pair_table(K: int, sphere_pairs: Tensor, ellipsoid_sphere_pairs: Tensor) -> Tuple[Tensor, Tensor, Tensor]:
+    """Each self-collision pair of :func:`phi_self_pairs` as a point against a primitive:
+    ``(point, prim, w)`` (P + Q,) each, with ``point`` the sphere whose centre is the point,
+    ``prim`` the primitive in :func:`_psi_at_unified`'s numbering (spheres, then links at K + l)
+    and ``w`` the multiple of the point's radius to subtract (1 for sphere-sphere pairs, 2 for
+    ellipsoid-sphere pairs): the pair's value is ``psi_prim(c_point) - w r_point``."""
+    point = torch.cat([sphere_pairs[:, 0], ellipsoid_sphere_pairs[:, 1]])
+    prim = torch.cat([sphere_pairs[:, 1], K + ellipsoid_sphere_pairs[:, 0]])
+    w = torch.cat([torch.ones(sphere_pairs.shape[0], dtype=torch.long, device=point.device),
+                   torch.full((ellipsoid_sphere_pairs.shape[0],), 2, dtype=torch.long, device=point.device)])
+    return point, prim, w
+
+
 def _self_at(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor], ellipsoid_radii: TensorLike,
              sphere_pairs: Tensor, ellipsoid_sphere_pairs: Tensor, b: Tensor, p: Tensor) -> Tensor:
     """:func:`phi_self_pairs` at the entries (sample b (S,), column p (S,)) only, with a graph
     over them alone: (S,). Each pair is a point (a sphere's centre) against a primitive, through
-    :func:`_psi_at_unified`, less ``w r`` of the point's sphere (w = 1 for sphere-sphere pairs,
-    2 for ellipsoid-sphere pairs); the same values as the dense form, within rounding."""
+    :func:`_psi_at_unified`, less ``w r`` of the point's sphere (:func:`self_pair_table`); the
+    same values as the dense form, within rounding."""
     radii = _like(sphere_radii, centres)
-    K = centres.shape[1]
-    point = torch.cat([sphere_pairs[:, 0], ellipsoid_sphere_pairs[:, 1]]).index_select(0, p)
-    prim = torch.cat([sphere_pairs[:, 1], K + ellipsoid_sphere_pairs[:, 0]]).index_select(0, p)
-    w = (p >= sphere_pairs.shape[0]).to(centres.dtype) + 1.0
+    point, prim, w = (t.index_select(0, p) for t in self_pair_table(centres.shape[1], sphere_pairs,
+                                                                    ellipsoid_sphere_pairs))
     r = radii[b, point] if radii.dim() == 2 else radii.index_select(0, point)
-    return _psi_at_unified(centres, radii, foci, ellipsoid_radii, centres[b, point], b, prim) - w * r
+    return _psi_at_unified(centres, radii, foci, ellipsoid_radii, centres[b, point], b, prim) - w.to(r.dtype) * r
 
 
 def _phi_self_screen(centres: Tensor, sphere_radii: TensorLike, foci: Optional[Tensor], ellipsoid_radii: TensorLike,

@@ -71,6 +71,11 @@ class RobotState:
         return RobotState(self.R0[idx], self.lower[idx], self.upper[idx])
 
 
+#: (m) added to the self pairs' screening threshold: the float32 screen's distances (matmul
+#: form, world coordinates within a metre) round by well under a micrometre
+SELF_SCREEN_SLACK = 1e-5
+
+
 def move_object(points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
     """Apply the twist delta about the object centre.
 
@@ -173,6 +178,7 @@ class Player1:
         if not fr or any(not (0.0 < f <= 1.0) for f in fr):
             raise ValueError(f"escape_fractions must be numbers in (0, 1], got {escape_fractions!r}")
         self.hand, self.settings = hand, settings
+        self._tables = {}  # (N, dtype, device) -> the pair columns' table (:meth:`_pair_table`)
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
         self.escape_fractions = fr
         self.sparse = sparse  #: autograd graphs over the pairs that carry a gradient only (exact)
@@ -382,6 +388,24 @@ class Player1:
                 i += 1
         return torch.stack(moved, dim=1), torch.stack(has, dim=1)
 
+    @staticmethod
+    def _escape_argmin(ps: PointSet, moved: Tensor, floor: Optional[Tensor]) -> Tuple[Tensor, Tensor, Tensor]:
+        """The arg-min pair of each escape's clearances (less the floors) over its moved points
+        (B, E, k, 3), found without a graph: sample b, primitive j and point n into the
+        flattened (B, E*k) points, each (B*E,)."""
+        B, n_esc, k = moved.shape[:3]
+        KL = ps.spheres.shape[1] + ps.foci.shape[1]
+        with torch.no_grad():
+            v = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii,
+                      moved.reshape(B, n_esc * k, 3)).reshape(B, KL, n_esc, k)
+            if floor is not None:
+                v = v - floor.detach()[:, :, None, None]
+            arg = v.transpose(1, 2).reshape(B, n_esc, KL * k).argmin(2).flatten()  # (B*E,)
+            b = torch.arange(B, device=moved.device).repeat_interleave(n_esc)
+            j = torch.div(arg, k, rounding_mode="floor")
+            n = torch.arange(n_esc, device=moved.device).repeat(B) * k + arg % k
+        return b, j, n
+
     def escape_violation_at(self, ps: PointSet, points: Tensor, moved: Tensor, has: Tensor,
                             dense: Optional[Tensor] = None) -> Tensor:
         """(B, E) relu(min psi + margin) over the given moved points (B, E, k, 3) of each
@@ -395,15 +419,7 @@ class Player1:
         if self.sparse and smooth is None and KL and k:
             # the hard min's value and gradient are those of its arg-min pair: find it without a
             # graph, then evaluate that pair alone with one
-            with torch.no_grad():
-                v = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, flat)
-                v = v.reshape(B, KL, n_esc, k)
-                if floor is not None:
-                    v = v - floor.detach()[:, :, None, None]
-                arg = v.transpose(1, 2).reshape(B, n_esc, KL * k).argmin(2).flatten()  # (B*E,)
-                b = torch.arange(B, device=moved.device).repeat_interleave(n_esc)
-                j = torch.div(arg, k, rounding_mode="floor")
-                n = torch.arange(n_esc, device=moved.device).repeat(B) * k + arg % k
+            b, j, n = self._escape_argmin(ps, moved, floor)
             val = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, flat, b, j, n)
             if floor is not None:
                 val = val - floor[b, j]
@@ -514,7 +530,7 @@ class Player1:
         screen = change = None
         if self.sparse and self.screen_margin and self.contact_tol <= 0 and (delta is None or restrict):
             screen = PairScreen(B, self.screen_margin)
-            change = primitive_change(self.hand.K, self.hand.ellipsoid_radii)
+            change = primitive_change(self.hand.K)
 
         rows_of = _SubsetCache(lambda idx: (state.subset(idx), points[idx], centre[idx],
                                             moved[idx] if restrict else None, has[idx] if restrict else None))
@@ -532,6 +548,8 @@ class Player1:
                 esc = self.escape_violation_at(ps, P, moved_i, has_i)
                 return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
             f = E.J_active(ps.contacts, ps.contact_radii, Ps)
+            if screen is not None and self.axis_push <= 0 and ps.sphere_radii.dim() == 1:
+                return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i)
             if screen is not None:  # the penetrating pairs among the cached candidates (exact)
                 def values(r):  # the test psi < margin, without square roots
                     return E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
@@ -557,6 +575,66 @@ class Player1:
             return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 
         return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
+
+    def _pair_table(self, N: int, radii: Tensor) -> Tuple[Tensor, Tensor, Tensor]:
+        """The columns of the nominal and self-collision pairs (the layout of :meth:`terms`:
+        ``(K+L) N`` nominal pairs, then the self pairs) as (primitive (C,), point (C,), offset
+        (C,)): a column's value is ``psi_primitive(point) - offset``, with the points numbered in
+        ``cat([object points (N), sphere centres (K)])`` (:func:`~g4g_torch.energies.self_pair_table`).
+        Cached per N, dtype and device; ``radii`` (K,) the sphere radii."""
+        key = (N, radii.dtype, radii.device)
+        if key not in self._tables:
+            h, dev = self.hand, radii.device
+            KL = h.K + h.L
+            point, prim, w = E.self_pair_table(h.K, h.sphere_pairs.to(dev), h.ellipsoid_sphere_pairs.to(dev))
+            self._tables[key] = (torch.cat([torch.arange(KL, device=dev).repeat_interleave(N), prim]),
+                                 torch.cat([torch.arange(N, device=dev).repeat(KL), N + point]),
+                                 torch.cat([radii.new_zeros(KL * N), w.to(radii.dtype) * radii[point]]))
+        return self._tables[key]
+
+    def _screened_violations(self, ps: PointSet, P: Tensor, idx: Tensor, screen: PairScreen, change,
+                             moved: Optional[Tensor], has: Optional[Tensor]) -> SparseViolations:
+        """The inner stand-in's violations from the cached screen, with one exact evaluation
+        for all the pairs that carry a gradient: the candidate nominal pairs, the candidate self
+        pairs and each escape's arg-min pair (over the candidate points ``moved`` (b, E, k, 3),
+        or None: no escape). The same values as :meth:`terms` at these pairs, within rounding.
+
+        The screen holds both kinds of pairs. A self pair's value moves by at most 3 times the
+        screen's bound on a primitive's (``|dc_i| + |dc_j|`` for two spheres; ``2 |dc_k|`` plus
+        the link's ``|df0| + |df1| + 2 |dA|`` for a link and a sphere), so the self pairs below
+        ``3 * margin`` (plus ``SELF_SCREEN_SLACK`` for the float32 screen's rounding) are a
+        superset of the colliding ones until the row is screened again."""
+        h = self.hand
+        B, N = P.shape[:2]
+        sp, ep = h.sphere_pairs, h.ellipsoid_sphere_pairs
+        n_self = sp.shape[0] + ep.shape[0]
+
+        def values(r):  # psi < margin without square roots, then the self pairs
+            near = E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
+                               ps.ellipsoid_radii, P[r], screen.margin)
+            if not n_self:
+                return near
+            s = E._phi_self_screen(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
+                                   ps.ellipsoid_radii, sp, ep)
+            return torch.cat([near, s < 3.0 * screen.margin + SELF_SCREEN_SLACK], 1)
+
+        key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
+        rows, cols = screen.pairs(idx, key, change, values)
+        prim, point, offset = self._pair_table(N, ps.sphere_radii)
+        b, j, n = rows, prim[cols], point[cols]
+        sources = [P, ps.spheres]
+        if moved is not None:
+            be, je, ne = self._escape_argmin(ps, moved, None)
+            sources.append(moved.reshape(B, -1, 3))
+            b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + h.K) + ne])
+        Q = torch.cat(sources, 1)  # (b, M, 3): every point a pair can use
+        p = Q.reshape(-1, 3).index_select(0, b * Q.shape[1] + n)
+        vals = E._psi_at_unified(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, p, b, j)
+        S = rows.shape[0]
+        tail = P.new_zeros(B, 0)
+        if moved is not None:
+            tail = torch.relu(vals[S:].reshape(B, -1) + self.escape_margin) * has
+        return SparseViolations(rows, cols, torch.relu(offset[cols] - vals[:S]), tail)
 
     def num_fixed_constraints(self, num_points: int) -> int:
         """Constraints ahead of the escape terms: the nominal pairs ((K+L) N) and the self pairs."""

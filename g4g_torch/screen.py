@@ -12,7 +12,8 @@ the margin is screened again at its current state.
 Bounds (values in metres, ``psi`` of :mod:`g4g_torch.energies`):
 
 * a sphere's ``|p - c| - r`` moves by at most ``|dc|`` when its centre moves by ``dc``;
-* a link's ``|p - f0| + |p - f1| - 2A`` by at most ``|df0| + |df1| + 2 |dA|``;
+* a link's ``|p - f0| + |p - f1| - 2A`` by at most ``|df0| + |df1| + 2 |dA|``, and
+  ``2 |dA| <= |df1 - df0|``;
 * for a fixed hand and moving points, every value by at most ``2 |dp|`` (twice the largest point
   displacement: each focal distance is 1-Lipschitz in the point); for points moved rigidly,
   ``p' = R (p - c) + t + c``, that displacement is at most ``|dR|_F rho + |dt|`` with ``rho`` the
@@ -25,7 +26,6 @@ from typing import Callable, Optional, Tuple
 import torch
 from torch import Tensor
 
-from . import energies as E
 
 __all__ = ["PairScreen", "primitive_change", "point_change", "rigid_change", "rigid_state", "check_margin"]
 
@@ -112,18 +112,22 @@ class PairScreen:
             return loc[mine], self.cols[mine]
 
 
-def primitive_change(K: int, ellipsoid_radii) -> Callable[[Tensor, Tensor], Tensor]:
+def primitive_change(K: int) -> Callable[[Tensor, Tensor], Tensor]:
     """The bound for a moving hand against fixed points: states (r, K + 2L, 3) hold the sphere
-    centres, then each link's two foci; returns the largest change of any pair's value (r,)."""
+    centres, then each link's two foci; returns the largest change of any pair's value (r,).
+
+    A link's semi-major axis ``A = sqrt(b^2 + c^2)``, ``c = |f1 - f0| / 2``, moves by at most
+    ``|dc| <= |df1 - df0| / 2``, so its values move by at most ``|df0| + |df1| + |df1 - df0|``
+    (which needs no square root of A; a link is rigid, so ``df1 - df0`` is a rotation's)."""
     def change(now: Tensor, ref: Tensor) -> Tensor:
         r = now.shape[0]
-        move = (now - ref).norm(dim=-1)  # (r, K + 2L)
+        d = now - ref
+        move = d.norm(dim=-1)  # (r, K + 2L)
         out = move[:, :K].amax(1) if K else now.new_zeros(r)
         L = (now.shape[1] - K) // 2
         if L:
-            fn, fr = now[:, K:].reshape(r, L, 2, 3), ref[:, K:].reshape(r, L, 2, 3)
-            dA = (E.ellipsoid_semi_major(fn, ellipsoid_radii) - E.ellipsoid_semi_major(fr, ellipsoid_radii)).abs()
-            m = move[:, K:].reshape(r, L, 2).sum(-1) + 2.0 * dA
+            df = d[:, K:].reshape(r, L, 2, 3)
+            m = move[:, K:].reshape(r, L, 2).sum(-1) + (df[:, :, 1] - df[:, :, 0]).norm(dim=-1)
             out = torch.maximum(out, m.amax(1))
         return out
     return change

@@ -163,19 +163,6 @@ def transform_points(transform: Tensor, points: Tensor) -> Tensor:
     return points @ rot.transpose(-1, -2) + trans[..., None, :]
 
 
-def _axis_rotation(angle: Tensor, axis: int) -> Tensor:
-    """Rotation by ``angle`` (...,) about coordinate axis 0, 1 or 2 -> (..., 3, 3)."""
-    cos, sin = torch.cos(angle), torch.sin(angle)
-    one, zero = torch.ones_like(angle), torch.zeros_like(angle)
-    if axis == 0:
-        rows = [[one, zero, zero], [zero, cos, -sin], [zero, sin, cos]]
-    elif axis == 1:
-        rows = [[cos, zero, sin], [zero, one, zero], [-sin, zero, cos]]
-    else:
-        rows = [[cos, -sin, zero], [sin, cos, zero], [zero, zero, one]]
-    return torch.stack([torch.stack(r, -1) for r in rows], -2)
-
-
 def euler_xyz_to_matrix(euler: Tensor) -> Tensor:
     """Intrinsic 'XYZ' Euler angles to rotation, ``R = Rx(a) Ry(b) Rz(c)``.
 
@@ -187,8 +174,33 @@ def euler_xyz_to_matrix(euler: Tensor) -> Tensor:
     Returns:
         (B, 3, 3).
     """
-    a, b, c = euler.unbind(-1)
-    return _axis_rotation(a, 0) @ _axis_rotation(b, 1) @ _axis_rotation(c, 2)
+    # the three axis rotations at once, as constant + cos * C + sin * S (B, 3, 3, 3): a few
+    # large ops instead of three stacks of nine entries (a forward and backward several times
+    # cheaper at small batches)
+    base, cos_part, sin_part = _euler_parts(euler.dtype, euler.device)
+    cs = euler.unsqueeze(-1).unsqueeze(-1)  # (B, 3, 1, 1)
+    M = torch.addcmul(torch.addcmul(base, torch.cos(cs), cos_part), torch.sin(cs), sin_part)
+    return M[:, 0] @ M[:, 1] @ M[:, 2]
+
+
+_EULER_PARTS = {}
+
+
+def _euler_parts(dtype, device):
+    """Constant (3, 3, 3) tensors with ``Rx, Ry, Rz = base + cos * C + sin * S`` (cached)."""
+    key = (dtype, device)
+    if key not in _EULER_PARTS:
+        base = torch.zeros(3, 3, 3, dtype=dtype)
+        C, S = torch.zeros_like(base), torch.zeros_like(base)
+        for axis in range(3):
+            i, j = [k for k in range(3) if k != axis]  # the rotated plane, in a right-handed order
+            if axis == 1:
+                i, j = j, i  # Ry: (z, x)
+            base[axis, axis, axis] = 1.0
+            C[axis, i, i] = C[axis, j, j] = 1.0
+            S[axis, i, j], S[axis, j, i] = -1.0, 1.0
+        _EULER_PARTS[key] = tuple(t.to(device) for t in (base, C, S))
+    return _EULER_PARTS[key]
 
 
 def _safe_unit(q: Tensor) -> Tensor:

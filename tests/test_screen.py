@@ -31,7 +31,7 @@ def test_moving_hand_candidates_hold_every_penetrating_pair_and_the_gradient():
     g, c, f, pts, sr, er = scene()
     B, K, L = c.shape[0], c.shape[1], f.shape[1]
     screen = PairScreen(B, margin=3e-3)
-    change = primitive_change(K, er)
+    change = primitive_change(K)
     idx = torch.arange(B)
     hits = 0
     for step in range(40):
@@ -116,9 +116,24 @@ def test_primitive_change_bounds_the_change_of_every_value():
     f2 = f + torch.randn(f.shape, generator=g, dtype=DT) * 1e-3
     diff = (E.psi(c2, sr, f2, er, pts) - E.psi(c, sr, f, er, pts)).abs().amax(1)
     K = c.shape[1]
-    bound = primitive_change(K, er)(torch.cat([c2, f2.flatten(1, 2)], 1), torch.cat([c, f.flatten(1, 2)], 1))
+    bound = primitive_change(K)(torch.cat([c2, f2.flatten(1, 2)], 1), torch.cat([c, f.flatten(1, 2)], 1))
     assert bool((diff <= bound + 1e-15).all())
     assert bool((diff > 0.2 * bound).all())  # and it is not loose by orders of magnitude
+
+
+def test_self_pairs_move_by_at_most_three_times_the_primitive_bound():
+    # Player 1's screen keeps the self pairs below 3 margins: a self pair's value moves by at
+    # most 3 times primitive_change, and by more than its 1 times (so 3 is needed)
+    g, c, f, _, sr, er = scene(seed=4, B=200, K=6, L=5)
+    i, j = torch.triu_indices(6, 6, 1)
+    sp = torch.stack([i, j], 1)
+    ep = torch.cartesian_prod(torch.arange(5), torch.arange(6))
+    c2 = c + torch.randn(c.shape, generator=g, dtype=DT) * 1e-3
+    f2 = f + torch.randn(f.shape, generator=g, dtype=DT) * 1e-3
+    diff = (E.phi_self_pairs(c2, sr, f2, er, sp, ep) - E.phi_self_pairs(c, sr, f, er, sp, ep)).abs().amax(1)
+    bound = primitive_change(6)(torch.cat([c2, f2.flatten(1, 2)], 1), torch.cat([c, f.flatten(1, 2)], 1))
+    assert bool((diff <= 3 * bound + 1e-15).all())
+    assert float((diff / bound).max()) > 1.2
 
 
 def test_margin_must_be_positive():
@@ -193,3 +208,48 @@ def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player,
         assert torch.allclose(la, lb, rtol=1e-10, atol=1e-15), step
         assert torch.allclose(ga, gb, rtol=1e-8, atol=1e-12), step
     assert violated >= 10
+
+
+@pytest.mark.parametrize("robot", ["barrett", "shadow"])
+def test_player1_stand_in_holds_the_colliding_self_pairs_along_a_walk(monkeypatch, robot):
+    # the cached screen holds the self pairs too (below 3 times its margin): as the fingers
+    # close onto each other in small steps (with noise), Player 1's inner stand-in has the dense
+    # terms' L_rho and gradient at every step, with self-collision at most of them, and the
+    # cache answers some of the steps without a new screen
+    import g4g_torch.players as P
+    from g4g_torch.objects import load_object
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", num_points=128, W1=2))
+    points, centre, state, omega0 = s.prepare(load_object("mug"), 3, 1)
+    omega0 = omega0.clone()
+    omega0[:, 6:] = 2.0  # Barrett's fingers meet from about 2.4 on
+    caught = []
+
+    def catch(fn, omega, settings, **kw):
+        caught.append((fn, kw.get("fn_inner")))
+        raise StopIteration
+    monkeypatch.setattr(P, "augmented_lagrangian", catch)
+    screens = []
+    monkeypatch.setattr(P, "PairScreen", lambda *a: screens.append(PairScreen(*a)) or screens[-1])
+    with pytest.raises(StopIteration):
+        s.player1.solve(state, omega0, points, centre, None)
+    fn, fn_inner = caught[0]
+    g = torch.Generator().manual_seed(3)
+    idx = torch.arange(3)
+    w, colliding = omega0, 0
+    for step in range(100):
+        w = w + torch.randn(w.shape, generator=g, dtype=DT) * 5e-4
+        w[:, 6:] += 0.01
+        out = []
+        for f_ in (fn_inner, fn):
+            wr = w.clone().requires_grad_(True)
+            loss = _lrho(*f_(wr, idx))
+            out.append((loss.detach(), torch.autograd.grad(loss, wr)[0]))
+        (la, ga), (lb, gb) = out
+        _, groups = s.player1.terms(state, w, points, centre, None)
+        colliding += int(bool((groups["self"] > 0).any()))
+        assert torch.allclose(la, lb, rtol=1e-10, atol=1e-15), step
+        assert torch.allclose(ga, gb, rtol=1e-8, atol=1e-12), step
+    assert colliding >= 30
+    assert screens[0].screened < 3 * 100 // 2
