@@ -204,6 +204,7 @@ def psi(
     ellipsoid_radii: TensorLike,
     points: Tensor,
     axis_push: float = 0.0,
+    semi_major: Optional[Tensor] = None,
 ) -> Tensor:
     """All robot-object clearances, spheres first (Eqs. joint/link_coll_avoid).
 
@@ -214,6 +215,7 @@ def psi(
         ellipsoid_radii: (L,) or (B, L) semi-minor axes.
         points: (B, N, 3) object points.
         axis_push: see :func:`psi_ellipsoid` (0: the paper's clearances).
+        semi_major: (B, L) :func:`ellipsoid_semi_major` of ``foci`` when the caller has it.
 
     Returns:
         (B, K*N + L*N): ``psi_sphere`` flattened (k major, n minor), then
@@ -227,7 +229,8 @@ def psi(
         d = _distances(torch.cat([centres, foci.transpose(1, 2).reshape(B, 2 * L, 3)], 1),
                        _batched_points(points, B))  # (B, K + 2L, N): centres, every f0, every f1
         sph = d[:, :K] - _like(sphere_radii, centres)[..., None]
-        ell = d[:, K:K + L] + d[:, K + L:] - 2.0 * ellipsoid_semi_major(foci, ellipsoid_radii)[..., None]
+        A = ellipsoid_semi_major(foci, ellipsoid_radii) if semi_major is None else semi_major
+        ell = d[:, K:K + L] + d[:, K + L:] - 2.0 * A[..., None]
         return torch.cat([sph.flatten(1), ell.flatten(1)], 1)
     parts = [points.new_zeros(points.shape[0], 0)]
     if centres is not None:
@@ -311,11 +314,13 @@ def psi_below(
     return torch.cat(parts, 1)
 
 
-def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: Tensor, j: Tensor) -> Tensor:
+def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: Tensor, j: Tensor,
+                    semi_major: Optional[Tensor] = None) -> Tensor:
     """:func:`_psi_at` without masks: every primitive as two foci ``F0, F1`` (a sphere's both at
     its centre), a scale ``s`` (1/2 for spheres, 1 for links) and an offset (``r`` or ``2A``):
     ``psi = s (|p - F0| + |p - F1|) - offset``. For a sphere ``(d + d) / 2 = d`` exactly, so the
-    values and gradients are the per-kind formulas' own."""
+    values and gradients are the per-kind formulas' own. ``semi_major``: (B, L) the links' A
+    (with its graph) when the caller has it."""
     parts_f, parts_o, parts_s = [], [], []
     if centres is not None and centres.shape[1]:
         B, K = centres.shape[:2]
@@ -325,7 +330,7 @@ def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: 
     if foci is not None and foci.shape[1]:
         B, L = foci.shape[:2]
         parts_f.append(foci)
-        parts_o.append(2.0 * ellipsoid_semi_major(foci, ellipsoid_radii))
+        parts_o.append(2.0 * (ellipsoid_semi_major(foci, ellipsoid_radii) if semi_major is None else semi_major))
         parts_s.append(foci.new_ones(L))
     F = torch.cat(parts_f, 1) if len(parts_f) > 1 else parts_f[0]
     off = torch.cat(parts_o, 1) if len(parts_o) > 1 else parts_o[0]

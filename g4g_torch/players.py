@@ -28,6 +28,7 @@ Constraint semantics (the paper leaves them implicit):
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 from typing import Optional, Tuple
 
@@ -71,9 +72,11 @@ class RobotState:
         return RobotState(self.R0[idx], self.lower[idx], self.upper[idx])
 
 
-#: (m) added to the self pairs' screening threshold: the float32 screen's distances (matmul
-#: form, world coordinates within a metre) round by well under a micrometre
-SELF_SCREEN_SLACK = 1e-5
+@functools.lru_cache(maxsize=256)
+def _escape_index(B: int, n_esc: int, k: int, device) -> Tuple[Tensor, Tensor]:
+    """(B*E,) each escape's sample, and the offset of its first point in the (B, E*k) points."""
+    return (torch.arange(B, device=device).repeat_interleave(n_esc),
+            torch.arange(n_esc, device=device).repeat(B) * k)
 
 
 def move_object(points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
@@ -389,21 +392,23 @@ class Player1:
         return torch.stack(moved, dim=1), torch.stack(has, dim=1)
 
     @staticmethod
-    def _escape_argmin(ps: PointSet, moved: Tensor, floor: Optional[Tensor]) -> Tuple[Tensor, Tensor, Tensor]:
+    def _escape_argmin(ps: PointSet, moved: Tensor, floor: Optional[Tensor],
+                       semi_major: Optional[Tensor] = None) -> Tuple[Tensor, Tensor, Tensor]:
         """The arg-min pair of each escape's clearances (less the floors) over its moved points
         (B, E, k, 3), found without a graph: sample b, primitive j and point n into the
-        flattened (B, E*k) points, each (B*E,)."""
+        flattened (B, E*k) points, each (B*E,). ``semi_major``: the links' A (B, L) if known."""
         B, n_esc, k = moved.shape[:3]
         KL = ps.spheres.shape[1] + ps.foci.shape[1]
         with torch.no_grad():
             v = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii,
-                      moved.reshape(B, n_esc * k, 3)).reshape(B, KL, n_esc, k)
+                      moved.reshape(B, n_esc * k, 3),
+                      semi_major=None if semi_major is None else semi_major.detach()).reshape(B, KL, n_esc, k)
             if floor is not None:
                 v = v - floor.detach()[:, :, None, None]
             arg = v.transpose(1, 2).reshape(B, n_esc, KL * k).argmin(2).flatten()  # (B*E,)
-            b = torch.arange(B, device=moved.device).repeat_interleave(n_esc)
+            b, n0 = _escape_index(B, n_esc, k, moved.device)
             j = torch.div(arg, k, rounding_mode="floor")
-            n = torch.arange(n_esc, device=moved.device).repeat(B) * k + arg % k
+            n = n0 + arg % k
         return b, j, n
 
     def escape_violation_at(self, ps: PointSet, points: Tensor, moved: Tensor, has: Tensor,
@@ -592,6 +597,24 @@ class Player1:
                                  torch.cat([radii.new_zeros(KL * N), w.to(radii.dtype) * radii[point]]))
         return self._tables[key]
 
+    def _screen_table(self, N: int, radii: Tensor, margin: float) -> Tuple[Tensor, Tensor]:
+        """For the screen of :meth:`_screened_violations`: each column's place (C,) in the
+        (K+L, N+K) layout of :func:`~g4g_torch.energies.psi_below` against
+        ``cat([object points, sphere centres])``, and the thresholds (1, (K+L)(N+K)) there:
+        ``margin`` for the nominal pairs, ``3 margin + offset`` for the self pairs, and a large
+        negative value (never selected) at the places that are no column. Cached."""
+        key = ("screen", N, radii.dtype, radii.device, float(margin))
+        if key not in self._tables:
+            prim, point, offset = self._pair_table(N, radii)
+            M = N + self.hand.K
+            where = prim * M + point
+            nominal = torch.arange(prim.shape[0], device=radii.device) < (self.hand.K + self.hand.L) * N
+            thresh = torch.full(((self.hand.K + self.hand.L) * M,), -1e3, dtype=torch.float64, device=radii.device)
+            thresh[where] = torch.where(nominal, torch.tensor(float(margin), dtype=torch.float64),
+                                        3.0 * margin + offset.double())
+            self._tables[key] = (where, thresh.unsqueeze(0))
+        return self._tables[key]
+
     def _screened_violations(self, ps: PointSet, P: Tensor, idx: Tensor, screen: PairScreen, change,
                              moved: Optional[Tensor], has: Optional[Tensor]) -> SparseViolations:
         """The inner stand-in's violations from the cached screen, with one exact evaluation
@@ -602,34 +625,31 @@ class Player1:
         The screen holds both kinds of pairs. A self pair's value moves by at most 3 times the
         screen's bound on a primitive's (``|dc_i| + |dc_j|`` for two spheres; ``2 |dc_k|`` plus
         the link's ``|df0| + |df1| + 2 |dA|`` for a link and a sphere), so the self pairs below
-        ``3 * margin`` (plus ``SELF_SCREEN_SLACK`` for the float32 screen's rounding) are a
-        superset of the colliding ones until the row is screened again."""
-        h = self.hand
+        ``3 * margin`` are a superset of the colliding ones until the row is screened again.
+        Both kinds are screened by one square-root-free test
+        (:func:`~g4g_torch.energies.psi_below`) of every primitive against the object points
+        and the sphere centres, with each column's threshold (:meth:`_screen_table`)."""
         B, N = P.shape[:2]
-        sp, ep = h.sphere_pairs, h.ellipsoid_sphere_pairs
-        n_self = sp.shape[0] + ep.shape[0]
+        where, thresh = self._screen_table(N, ps.sphere_radii, screen.margin)
 
-        def values(r):  # psi < margin without square roots, then the self pairs
-            near = E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
-                               ps.ellipsoid_radii, P[r], screen.margin)
-            if not n_self:
-                return near
-            s = E._phi_self_screen(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
-                                   ps.ellipsoid_radii, sp, ep)
-            return torch.cat([near, s < 3.0 * screen.margin + SELF_SCREEN_SLACK], 1)
+        def values(r):  # psi < threshold without square roots, picked out in the columns' layout
+            c = ps.spheres[r].detach()
+            return E.psi_below(c, ps.sphere_radii, ps.foci[r].detach(), ps.ellipsoid_radii,
+                               torch.cat([P[r], c], 1), thresh)[:, where]
 
         key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
         rows, cols = screen.pairs(idx, key, change, values)
         prim, point, offset = self._pair_table(N, ps.sphere_radii)
         b, j, n = rows, prim[cols], point[cols]
+        A = E.ellipsoid_semi_major(ps.foci, ps.ellipsoid_radii)  # (b, L), once for both uses
         sources = [P, ps.spheres]
         if moved is not None:
-            be, je, ne = self._escape_argmin(ps, moved, None)
+            be, je, ne = self._escape_argmin(ps, moved, None, A)
             sources.append(moved.reshape(B, -1, 3))
-            b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + h.K) + ne])
+            b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + self.hand.K) + ne])
         Q = torch.cat(sources, 1)  # (b, M, 3): every point a pair can use
         p = Q.reshape(-1, 3).index_select(0, b * Q.shape[1] + n)
-        vals = E._psi_at_unified(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, p, b, j)
+        vals = E._psi_at_unified(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, p, b, j, A)
         S = rows.shape[0]
         tail = P.new_zeros(B, 0)
         if moved is not None:

@@ -118,7 +118,7 @@ def primitive_change(K: int) -> Callable[[Tensor, Tensor], Tensor]:
 
     A link's semi-major axis ``A = sqrt(b^2 + c^2)``, ``c = |f1 - f0| / 2``, moves by at most
     ``|dc| <= |df1 - df0| / 2``, so its values move by at most ``|df0| + |df1| + |df1 - df0|``
-    (which needs no square root of A; a link is rigid, so ``df1 - df0`` is a rotation's)."""
+    (which needs no square root of A; ``df1 - df0`` is small when the foci keep their distance)."""
     def change(now: Tensor, ref: Tensor) -> Tensor:
         r = now.shape[0]
         d = now - ref

@@ -41,12 +41,8 @@ SMALL_ANGLE = 0.25
 _N_TAYLOR = 6  # terms in x = t^2; the first dropped term is below 1e-16 at SMALL_ANGLE
 
 
-def _taylor(x: Tensor, first_factorial: int) -> Tensor:
-    """Evaluate ``sum_n (-x)^n / (2n + first_factorial)!`` for n < _N_TAYLOR.
-
-    ``first_factorial`` = 1, 2, 3 gives the series of ``sin(t)/t``,
-    ``(1-cos t)/t^2`` and ``(t - sin t)/t^3`` with ``x = t^2``. Shape of ``x`` is kept.
-    """
+def _taylor_coefficients(first_factorial: int) -> list:
+    """The coefficients of ``sum_n (-x)^n / (2n + first_factorial)!``, n < _N_TAYLOR."""
     coeffs = []
     fact = 1.0
     for k in range(1, first_factorial + 2 * _N_TAYLOR):
@@ -54,9 +50,37 @@ def _taylor(x: Tensor, first_factorial: int) -> Tensor:
         if k >= first_factorial and (k - first_factorial) % 2 == 0:
             n = (k - first_factorial) // 2
             coeffs.append((-1.0) ** n / fact)
+    return coeffs
+
+
+def _taylor(x: Tensor, first_factorial: int) -> Tensor:
+    """Evaluate ``sum_n (-x)^n / (2n + first_factorial)!`` for n < _N_TAYLOR.
+
+    ``first_factorial`` = 1, 2, 3 gives the series of ``sin(t)/t``,
+    ``(1-cos t)/t^2`` and ``(t - sin t)/t^3`` with ``x = t^2``. Shape of ``x`` is kept.
+    """
+    coeffs = _taylor_coefficients(first_factorial)
     out = torch.full_like(x, coeffs[-1])
     for c in reversed(coeffs[:-1]):  # Horner in x
         out = out * x + c
+    return out
+
+
+_SERIES = {}
+
+
+def _taylor3(x: Tensor) -> Tensor:
+    """:func:`_taylor` of the three series (first factorials 1, 2, 3) at once: (..., 3), by the
+    same Horner steps on a stacked (..., 3) value (the same roundings)."""
+    key = (x.dtype, x.device)
+    if key not in _SERIES:
+        c = torch.tensor([_taylor_coefficients(f) for f in (1, 2, 3)], dtype=x.dtype).t()  # (_N_TAYLOR, 3)
+        _SERIES[key] = c.to(x.device)
+    c = _SERIES[key]
+    xs = x.unsqueeze(-1)
+    out = c[-1].expand(xs.shape[:-1] + (3,))
+    for i in range(c.shape[0] - 2, -1, -1):
+        out = torch.addcmul(c[i], out, xs)
     return out
 
 
@@ -68,20 +92,27 @@ def _so3_coefficients(omega: Tensor) -> tuple[Tensor, Tensor, Tensor]:
 
     Returns:
         ``(a, b, c)``, each (...,): ``sin t / t``, ``(1 - cos t)/t^2`` and
-        ``(t - sin t)/t^3`` with ``t = |omega|``, NaN-free in value and gradient.
+        ``(t - sin t)/t^3`` with ``t = |omega|``, NaN-free in value and gradient. When every
+        angle is on one side of SMALL_ANGLE only that side's form is evaluated (the same values).
     """
     theta2 = (omega * omega).sum(-1)
     small = theta2 < SMALL_ANGLE**2
+    n_small = int(small.sum())
+    if n_small == small.numel():  # all small (Player 2's twists): the series only
+        return _taylor3(theta2).unbind(-1)
     theta = torch.sqrt(torch.where(small, torch.ones_like(theta2), theta2))
     a_exact = torch.sin(theta) / theta
     half_sinc = torch.sin(0.5 * theta) / (0.5 * theta)
     b_exact = 0.5 * half_sinc * half_sinc  # (1 - cos t)/t^2 without cancellation
     c_exact = (1.0 - a_exact) / (theta * theta)
+    if n_small == 0:
+        return a_exact, b_exact, c_exact
     x = torch.where(small, theta2, torch.zeros_like(theta2))
-    a = torch.where(small, _taylor(x, 1), a_exact)
-    b = torch.where(small, _taylor(x, 2), b_exact)
-    c = torch.where(small, _taylor(x, 3), c_exact)
-    return a, b, c
+    a, b, c = _taylor3(x).unbind(-1)
+    return torch.where(small, a, a_exact), torch.where(small, b, b_exact), torch.where(small, c, c_exact)
+
+
+_HAT = {}
 
 
 def so3_hat(omega: Tensor) -> Tensor:
@@ -93,14 +124,13 @@ def so3_hat(omega: Tensor) -> Tensor:
     Returns:
         (..., 3, 3).
     """
-    x, y, z = omega.unbind(-1)
-    zero = torch.zeros_like(x)
-    rows = [
-        torch.stack([zero, -z, y], -1),
-        torch.stack([z, zero, -x], -1),
-        torch.stack([-y, x, zero], -1),
-    ]
-    return torch.stack(rows, -2)
+    key = (omega.dtype, omega.device)
+    if key not in _HAT:  # [omega]_x = sum_k omega_k G_k, as one matmul with the generators
+        G = torch.zeros(3, 3, 3, dtype=omega.dtype)
+        for k, (i, j) in enumerate(((2, 1), (0, 2), (1, 0))):
+            G[k, i, j], G[k, j, i] = 1.0, -1.0
+        _HAT[key] = G.reshape(3, 9).to(omega.device)
+    return (omega @ _HAT[key]).reshape(omega.shape[:-1] + (3, 3))
 
 
 def _eye_like(w: Tensor) -> Tensor:
