@@ -72,6 +72,11 @@ class RobotState:
         return RobotState(self.R0[idx], self.lower[idx], self.upper[idx])
 
 
+#: (m) added to the self pairs' screening threshold: the float32 screen's distances (matmul
+#: form, world coordinates within a metre) round by well under a micrometre
+SELF_SCREEN_SLACK = 1e-5
+
+
 @functools.lru_cache(maxsize=256)
 def _escape_index(B: int, n_esc: int, k: int, device) -> Tuple[Tensor, Tensor]:
     """(B*E,) each escape's sample, and the offset of its first point in the (B, E*k) points."""
@@ -597,24 +602,6 @@ class Player1:
                                  torch.cat([radii.new_zeros(KL * N), w.to(radii.dtype) * radii[point]]))
         return self._tables[key]
 
-    def _screen_table(self, N: int, radii: Tensor, margin: float) -> Tuple[Tensor, Tensor]:
-        """For the screen of :meth:`_screened_violations`: each column's place (C,) in the
-        (K+L, N+K) layout of :func:`~g4g_torch.energies.psi_below` against
-        ``cat([object points, sphere centres])``, and the thresholds (1, (K+L)(N+K)) there:
-        ``margin`` for the nominal pairs, ``3 margin + offset`` for the self pairs, and a large
-        negative value (never selected) at the places that are no column. Cached."""
-        key = ("screen", N, radii.dtype, radii.device, float(margin))
-        if key not in self._tables:
-            prim, point, offset = self._pair_table(N, radii)
-            M = N + self.hand.K
-            where = prim * M + point
-            nominal = torch.arange(prim.shape[0], device=radii.device) < (self.hand.K + self.hand.L) * N
-            thresh = torch.full(((self.hand.K + self.hand.L) * M,), -1e3, dtype=torch.float64, device=radii.device)
-            thresh[where] = torch.where(nominal, torch.tensor(float(margin), dtype=torch.float64),
-                                        3.0 * margin + offset.double())
-            self._tables[key] = (where, thresh.unsqueeze(0))
-        return self._tables[key]
-
     def _screened_violations(self, ps: PointSet, P: Tensor, idx: Tensor, screen: PairScreen, change,
                              moved: Optional[Tensor], has: Optional[Tensor]) -> SparseViolations:
         """The inner stand-in's violations from the cached screen, with one exact evaluation
@@ -625,17 +612,21 @@ class Player1:
         The screen holds both kinds of pairs. A self pair's value moves by at most 3 times the
         screen's bound on a primitive's (``|dc_i| + |dc_j|`` for two spheres; ``2 |dc_k|`` plus
         the link's ``|df0| + |df1| + 2 |dA|`` for a link and a sphere), so the self pairs below
-        ``3 * margin`` are a superset of the colliding ones until the row is screened again.
-        Both kinds are screened by one square-root-free test
-        (:func:`~g4g_torch.energies.psi_below`) of every primitive against the object points
-        and the sphere centres, with each column's threshold (:meth:`_screen_table`)."""
+        ``3 * margin`` (plus ``SELF_SCREEN_SLACK`` for the float32 screen's rounding) are a
+        superset of the colliding ones until the row is screened again."""
+        h = self.hand
         B, N = P.shape[:2]
-        where, thresh = self._screen_table(N, ps.sphere_radii, screen.margin)
+        sp, ep = h.sphere_pairs, h.ellipsoid_sphere_pairs
+        n_self = sp.shape[0] + ep.shape[0]
 
-        def values(r):  # psi < threshold without square roots, picked out in the columns' layout
-            c = ps.spheres[r].detach()
-            return E.psi_below(c, ps.sphere_radii, ps.foci[r].detach(), ps.ellipsoid_radii,
-                               torch.cat([P[r], c], 1), thresh)[:, where]
+        def values(r):  # psi < margin without square roots, then the self pairs
+            near = E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
+                               ps.ellipsoid_radii, P[r], screen.margin)
+            if not n_self:
+                return near
+            s = E._phi_self_screen(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
+                                   ps.ellipsoid_radii, sp, ep)
+            return torch.cat([near, s < 3.0 * screen.margin + SELF_SCREEN_SLACK], 1)
 
         key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
         rows, cols = screen.pairs(idx, key, change, values)
@@ -646,7 +637,7 @@ class Player1:
         if moved is not None:
             be, je, ne = self._escape_argmin(ps, moved, None, A)
             sources.append(moved.reshape(B, -1, 3))
-            b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + self.hand.K) + ne])
+            b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + h.K) + ne])
         Q = torch.cat(sources, 1)  # (b, M, 3): every point a pair can use
         p = Q.reshape(-1, 3).index_select(0, b * Q.shape[1] + n)
         vals = E._psi_at_unified(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, p, b, j, A)
