@@ -10,9 +10,13 @@ run share the keys (the same objects, seeds and starts), so the resampling is pa
 bootstrap draw picks keys with replacement and compares the variant's grasps in those keys with
 the baseline's.
 
-    python experiments/pool_reports.py RUN_DIR [RUN_DIR ...] [--baseline game] [--json OUT.json]
+    python experiments/pool_reports.py RUN_DIR[=LABEL] [RUN_DIR[=LABEL] ...] [--baseline game] [--json OUT.json]
 
-A RUN_DIR is game_report.py's ``--out`` folder (its ``grasps.csv``), or the CSV itself. The
+A RUN_DIR is game_report.py's ``--out`` folder (its ``grasps.csv``), or the CSV itself. With
+``=LABEL``, only that run's default rows (variant ``game``) are read, as the variant LABEL: two
+runs of the same objects and seeds by two versions of the code, ``OLD=before NEW``, are then
+compared like two variants of one run (their solves pair on object and seed; on the object alone
+when a CSV has no seed column, and then each run must be of one seed). The
 table per robot and variant: grasps and solves pooled, the median of ``--column`` (default the
 normalised escape |delta / eps|), its difference from the baseline's with a 90 % interval, the
 share of grasps that Player 2 escapes to a corner of the eps box (|delta / eps| within 0.1 % of
@@ -36,7 +40,10 @@ NEEDED = ("robot", "variant", "object", "status", "seconds_per_grasp")
 def read_rows(sources, column):
     """Rows of the game_report CSVs in ``sources`` (folders or files), each tagged with its solve key."""
     rows = []
+    labelled = any(_split_label(src)[1] for src in sources)
+    seeded = True  # labelled runs pair on (object, seed); on the object alone if a run has no seeds
     for i, src in enumerate(sources):
+        src, label = _split_label(src)
         p = Path(src)
         f = p / "grasps.csv" if p.is_dir() else p
         if not f.is_file():
@@ -48,17 +55,38 @@ def read_rows(sources, column):
         missing = [c for c in NEEDED + (column,) if c not in data[0]]
         if missing:
             raise SystemExit(f"pool_reports: {f}: missing column(s) {missing}")
+        if label:
+            data = [dict(r, variant=label) for r in data if r.get("variant") == "game"]
+            if not data:
+                raise SystemExit(f"pool_reports: {f}: no rows of the default variant 'game' to label {label!r}")
         for n, r in enumerate(data, start=2):
             try:
                 value = float(r[column])
                 secs = float(r["seconds_per_grasp"])
             except ValueError:
                 raise SystemExit(f"pool_reports: {f}, line {n}: {column} or seconds_per_grasp is not a number") from None
-            # a solve: its seed when the CSV has one, else one solve per object in each file
+            # a solve: its seed when the CSV has one, else one solve per object in each file;
+            # runs of labelled sources pair across files (the same seeds, another code version)
             seed = r.get("seed") or f"file{i}"
-            rows.append({"robot": r["robot"], "variant": r["variant"], "key": (r["object"], f"{i}:{seed}"),
+            seeded &= bool(r.get("seed"))
+            key = (r["object"], str(seed) if labelled else f"{i}:{seed}")
+            rows.append({"robot": r["robot"], "variant": r["variant"], "key": key,
                          "status": r["status"], "value": value, "seconds": secs})
+    if labelled and not seeded:  # an older CSV without seeds: each run must then hold one seed
+        for r in rows:
+            r["key"] = (r["key"][0], "")
     return rows
+
+
+def _split_label(src):
+    """``PATH=LABEL`` -> (PATH, LABEL); a plain path (or one that exists as given) -> (path, None)."""
+    src = str(src)
+    if "=" not in src or Path(src).exists():
+        return src, None
+    path, label = src.rsplit("=", 1)
+    if not label:
+        raise SystemExit(f"pool_reports: {src}: empty label after '='")
+    return path, label
 
 
 def paired_interval(base, other, draws, rng, level=0.9):
@@ -111,7 +139,8 @@ def summarise(rows, baseline, draws=2000, seed=0):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("runs", nargs="+", help="game_report.py output folders (or their grasps.csv)")
+    ap.add_argument("runs", nargs="+", help="game_report.py output folders (or their grasps.csv), "
+                    "each optionally =LABEL (its default rows as variant LABEL)")
     ap.add_argument("--baseline", default="game", help="the variant the others are compared with")
     ap.add_argument("--column", default="escape_normalised", help="the CSV column to compare")
     ap.add_argument("--draws", type=int, default=2000, help="bootstrap draws")

@@ -294,6 +294,49 @@ def test_pool_reports_pairs_the_solves_and_pools_the_runs(tmp_path):
     assert lo <= res["corner"]["median_minus_baseline"] <= hi and lo < hi
 
 
+def test_pool_reports_compares_two_runs_of_the_same_seeds_by_label(tmp_path):
+    """pool_reports.py OLD=before NEW: the old run's default rows become the variant 'before',
+    paired with the new run's on object and seed; the old run's other variants are left out."""
+    P = _module("pool_reports")
+    rng = np.random.default_rng(2)
+    base = {(obj, seed): rng.uniform(1.0, 2.0, 4) for obj in ("mug", "sphere") for seed in (0, 100)}
+    for run, shift in (("old", 0.0), ("new", -0.1)):
+        rows = [{"robot": "shadow", "variant": v, "object": obj, "seed": seed, "status": "cycle",
+                 "escape_normalised": x + shift + (1.0 if v == "other" else 0.0)}
+                for (obj, seed), vals in base.items() for v in ("game", "other") for x in vals]
+        _report_csv(tmp_path / f"{run}.csv", rows)
+    out = tmp_path / "pooled.json"
+    assert P.main([f"{tmp_path / 'old.csv'}=before", str(tmp_path / "new.csv"), "--baseline", "before",
+                   "--draws", "100", "--json", str(out)]) == 0
+    res = json.loads(out.read_text())["results"]["shadow"]
+    assert set(res) == {"before", "game", "other"} and res["before"]["grasps"] == 16
+    assert res["game"]["paired_solves"] == 4
+    assert res["game"]["median_minus_baseline"] == pytest.approx(-0.1)
+    assert res["game"]["interval_90"] == pytest.approx([-0.1, -0.1])
+    # an old CSV without the seed column (one seed per run): the solves pair on the object
+    with open(tmp_path / "old.csv") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["seed"] == "0"]
+    with open(tmp_path / "old0.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=[k for k in rows[0] if k != "seed"])
+        w.writeheader()
+        w.writerows({k: v for k, v in r.items() if k != "seed"} for r in rows)
+    new0 = tmp_path / "new0.csv"
+    with open(tmp_path / "new.csv") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["seed"] == "0"]
+    with open(new0, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    assert P.main([f"{tmp_path / 'old0.csv'}=before", str(new0), "--baseline", "before", "--draws", "50",
+                   "--json", str(out)]) == 0
+    res = json.loads(out.read_text())["results"]["shadow"]
+    assert res["game"]["paired_solves"] == 2 and res["game"]["interval_90"] == pytest.approx([-0.1, -0.1])
+    with pytest.raises(SystemExit, match="no rows of the default variant 'game'"):
+        _report_csv(tmp_path / "x.csv", [{"robot": "shadow", "variant": "x", "object": "mug", "seed": 0,
+                                         "status": "cycle", "escape_normalised": 1.0}])
+        P.main([f"{tmp_path / 'x.csv'}=before"])
+
+
 def test_pool_reports_names_bad_input(tmp_path):
     P = _module("pool_reports")
     with pytest.raises(SystemExit, match="no such game_report CSV"):
