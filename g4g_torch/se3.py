@@ -21,6 +21,8 @@ because ``(t - sin t)/t^3`` loses precision to cancellation as ``t`` shrinks
 """
 from __future__ import annotations
 
+import functools
+
 import torch
 from torch import Tensor
 
@@ -53,30 +55,40 @@ def _taylor_coefficients(first_factorial: int) -> list:
     return coeffs
 
 
-def _taylor(x: Tensor, first_factorial: int) -> Tensor:
-    """Evaluate ``sum_n (-x)^n / (2n + first_factorial)!`` for n < _N_TAYLOR.
+@functools.lru_cache(maxsize=None)
+def _constants(name: str, dtype, device) -> Tensor:
+    """Constant tensors of this module, built once per dtype and device:
 
-    ``first_factorial`` = 1, 2, 3 gives the series of ``sin(t)/t``,
-    ``(1-cos t)/t^2`` and ``(t - sin t)/t^3`` with ``x = t^2``. Shape of ``x`` is kept.
+    * ``"series"`` (_N_TAYLOR, 3): the coefficients of the three series of :func:`_taylor3`;
+    * ``"hat"`` (3, 9): the generators G_k of so(3), ``[omega]_x = sum_k omega_k G_k``;
+    * ``"euler"`` (3, 3, 3, 3): ``base, C, S`` with ``Rx, Ry, Rz = base + cos * C + sin * S``.
     """
-    coeffs = _taylor_coefficients(first_factorial)
-    out = torch.full_like(x, coeffs[-1])
-    for c in reversed(coeffs[:-1]):  # Horner in x
-        out = out * x + c
-    return out
-
-
-_SERIES = {}
+    if name == "series":
+        out = torch.tensor([_taylor_coefficients(f) for f in (1, 2, 3)], dtype=torch.float64).t()
+    elif name == "hat":
+        out = torch.zeros(3, 3, 3, dtype=torch.float64)
+        for k, (i, j) in enumerate(((2, 1), (0, 2), (1, 0))):
+            out[k, i, j], out[k, j, i] = 1.0, -1.0
+        out = out.reshape(3, 9)
+    elif name == "euler":
+        out = torch.zeros(3, 3, 3, 3, dtype=torch.float64)  # base, C, S
+        for axis in range(3):
+            i, j = [k for k in range(3) if k != axis]  # the rotated plane, in a right-handed order
+            if axis == 1:
+                i, j = j, i  # Ry: (z, x)
+            out[0, axis, axis, axis] = 1.0
+            out[1, axis, i, i] = out[1, axis, j, j] = 1.0
+            out[2, axis, i, j], out[2, axis, j, i] = -1.0, 1.0
+    else:
+        raise KeyError(name)
+    return out.to(dtype=dtype, device=device)
 
 
 def _taylor3(x: Tensor) -> Tensor:
-    """:func:`_taylor` of the three series (first factorials 1, 2, 3) at once: (..., 3), by the
-    same Horner steps on a stacked (..., 3) value (the same roundings)."""
-    key = (x.dtype, x.device)
-    if key not in _SERIES:
-        c = torch.tensor([_taylor_coefficients(f) for f in (1, 2, 3)], dtype=x.dtype).t()  # (_N_TAYLOR, 3)
-        _SERIES[key] = c.to(x.device)
-    c = _SERIES[key]
+    """``sum_n (-x)^n / (2n + f)!`` for n < _N_TAYLOR and f = 1, 2, 3 at once: (..., 3), the
+    series of ``sin(t)/t``, ``(1-cos t)/t^2`` and ``(t - sin t)/t^3`` with ``x = t^2``, by Horner
+    steps on a stacked (..., 3) value."""
+    c = _constants("series", x.dtype, x.device)
     xs = x.unsqueeze(-1)
     out = c[-1].expand(xs.shape[:-1] + (3,))
     for i in range(c.shape[0] - 2, -1, -1):
@@ -112,9 +124,6 @@ def _so3_coefficients(omega: Tensor) -> tuple[Tensor, Tensor, Tensor]:
     return torch.where(small, a, a_exact), torch.where(small, b, b_exact), torch.where(small, c, c_exact)
 
 
-_HAT = {}
-
-
 def so3_hat(omega: Tensor) -> Tensor:
     """Skew-symmetric matrix ``[omega]_x`` with ``[omega]_x u = omega x u``.
 
@@ -124,13 +133,8 @@ def so3_hat(omega: Tensor) -> Tensor:
     Returns:
         (..., 3, 3).
     """
-    key = (omega.dtype, omega.device)
-    if key not in _HAT:  # [omega]_x = sum_k omega_k G_k, as one matmul with the generators
-        G = torch.zeros(3, 3, 3, dtype=omega.dtype)
-        for k, (i, j) in enumerate(((2, 1), (0, 2), (1, 0))):
-            G[k, i, j], G[k, j, i] = 1.0, -1.0
-        _HAT[key] = G.reshape(3, 9).to(omega.device)
-    return (omega @ _HAT[key]).reshape(omega.shape[:-1] + (3, 3))
+    # one matmul with the generators
+    return (omega @ _constants("hat", omega.dtype, omega.device)).reshape(omega.shape[:-1] + (3, 3))
 
 
 def _eye_like(w: Tensor) -> Tensor:
@@ -207,30 +211,10 @@ def euler_xyz_to_matrix(euler: Tensor) -> Tensor:
     # the three axis rotations at once, as constant + cos * C + sin * S (B, 3, 3, 3): a few
     # large ops instead of three stacks of nine entries (a forward and backward several times
     # cheaper at small batches)
-    base, cos_part, sin_part = _euler_parts(euler.dtype, euler.device)
+    base, cos_part, sin_part = _constants("euler", euler.dtype, euler.device)
     cs = euler.unsqueeze(-1).unsqueeze(-1)  # (B, 3, 1, 1)
     M = torch.addcmul(torch.addcmul(base, torch.cos(cs), cos_part), torch.sin(cs), sin_part)
     return M[:, 0] @ M[:, 1] @ M[:, 2]
-
-
-_EULER_PARTS = {}
-
-
-def _euler_parts(dtype, device):
-    """Constant (3, 3, 3) tensors with ``Rx, Ry, Rz = base + cos * C + sin * S`` (cached)."""
-    key = (dtype, device)
-    if key not in _EULER_PARTS:
-        base = torch.zeros(3, 3, 3, dtype=dtype)
-        C, S = torch.zeros_like(base), torch.zeros_like(base)
-        for axis in range(3):
-            i, j = [k for k in range(3) if k != axis]  # the rotated plane, in a right-handed order
-            if axis == 1:
-                i, j = j, i  # Ry: (z, x)
-            base[axis, axis, axis] = 1.0
-            C[axis, i, i] = C[axis, j, j] = 1.0
-            S[axis, i, j], S[axis, j, i] = -1.0, 1.0
-        _EULER_PARTS[key] = tuple(t.to(device) for t in (base, C, S))
-    return _EULER_PARTS[key]
 
 
 def _safe_unit(q: Tensor) -> Tensor:

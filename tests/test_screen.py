@@ -164,6 +164,13 @@ def _lrho(f, g):
     return f.sum() + 0.5 * (g ** 2).sum()
 
 
+def _lrho_and_grad(fn, w, idx):
+    """L_rho of :func:`_lrho` at w through ``fn`` (a player's terms or inner stand-in), and its gradient."""
+    wr = w.clone().requires_grad_(True)
+    loss = _lrho(*fn(wr, idx))
+    return loss.detach(), torch.autograd.grad(loss, wr)[0]
+
+
 @pytest.mark.parametrize("player,contact_tol,escape", [(2, 0.0, False), (2, 3e-3, False), (1, 0.0, False),
                                                      (1, 0.0, True), (1, 3e-3, True)])
 def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player, contact_tol, escape):
@@ -198,12 +205,7 @@ def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player,
     violated = 0
     for step in range(40):
         w = w + torch.randn(w.shape, generator=g, dtype=DT) * (0.5 if step % 10 == 9 else 0.02)
-        out = []
-        for f_ in (fn_inner, fn):
-            wr = w.clone().requires_grad_(True)
-            loss = _lrho(*f_(wr, idx))
-            out.append((loss.detach(), torch.autograd.grad(loss, wr)[0]))
-        (la, ga), (lb, gb) = out
+        (la, ga), (lb, gb) = (_lrho_and_grad(f_, w, idx) for f_ in (fn_inner, fn))
         violated += int(bool((fn(w, idx)[1] > 0).any()))
         assert torch.allclose(la, lb, rtol=1e-10, atol=1e-15), step
         assert torch.allclose(ga, gb, rtol=1e-8, atol=1e-12), step
@@ -241,12 +243,7 @@ def test_player1_stand_in_holds_the_colliding_self_pairs_along_a_walk(monkeypatc
     for step in range(100):
         w = w + torch.randn(w.shape, generator=g, dtype=DT) * 5e-4
         w[:, 6:] += 0.01
-        out = []
-        for f_ in (fn_inner, fn):
-            wr = w.clone().requires_grad_(True)
-            loss = _lrho(*f_(wr, idx))
-            out.append((loss.detach(), torch.autograd.grad(loss, wr)[0]))
-        (la, ga), (lb, gb) = out
+        (la, ga), (lb, gb) = (_lrho_and_grad(f_, w, idx) for f_ in (fn_inner, fn))
         _, groups = s.player1.terms(state, w, points, centre, None)
         colliding += int(bool((groups["self"] > 0).any()))
         assert torch.allclose(la, lb, rtol=1e-10, atol=1e-15), step
