@@ -33,7 +33,6 @@ coincident points.
 """
 from __future__ import annotations
 
-import functools
 import math
 
 from typing import Optional, Sequence, Tuple, Union
@@ -148,8 +147,7 @@ def ellipsoid_semi_major(foci: Tensor, radii: TensorLike) -> Tensor:
     Returns:
         (B, L).
     """
-    f0, f1 = foci.unbind(2)
-    half_focal = 0.5 * safe_norm(f1 - f0)
+    half_focal = 0.5 * safe_norm(foci[:, :, 1] - foci[:, :, 0])
     b = _like(radii, foci)
     return torch.sqrt(b * b + half_focal * half_focal)
 
@@ -316,12 +314,6 @@ def psi_below(
     return torch.cat(parts, 1)
 
 
-@functools.lru_cache(maxsize=64)
-def _unified_scale(K: int, L: int, dtype: torch.dtype, device: torch.device) -> Tensor:
-    """(K + L,) :func:`_psi_at_unified`'s scale: 1/2 for each sphere, then 1 for each link."""
-    return torch.cat([torch.full((K,), 0.5, dtype=dtype, device=device), torch.ones(L, dtype=dtype, device=device)])
-
-
 def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: Tensor, j: Tensor,
                     semi_major: Optional[Tensor] = None) -> Tensor:
     """:func:`_psi_at` without masks: every primitive as two foci ``F0, F1`` (a sphere's both at
@@ -329,24 +321,25 @@ def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: 
     ``psi = s (|p - F0| + |p - F1|) - offset``. For a sphere ``(d + d) / 2 = d`` exactly, so the
     values and gradients are the per-kind formulas' own. ``semi_major``: (B, L) the links' A
     (with its graph) when the caller has it."""
-    parts_f, parts_o = [], []
-    K = L = 0
+    parts_f, parts_o, parts_s = [], [], []
     if centres is not None and centres.shape[1]:
         B, K = centres.shape[:2]
         parts_f.append(centres.unsqueeze(2).expand(B, K, 2, 3))
         parts_o.append(_like(sphere_radii, centres).expand(B, K))
+        parts_s.append(centres.new_full((K,), 0.5))
     if foci is not None and foci.shape[1]:
         B, L = foci.shape[:2]
         parts_f.append(foci)
         parts_o.append(2.0 * (ellipsoid_semi_major(foci, ellipsoid_radii) if semi_major is None else semi_major))
+        parts_s.append(foci.new_ones(L))
     F = torch.cat(parts_f, 1) if len(parts_f) > 1 else parts_f[0]
     off = torch.cat(parts_o, 1) if len(parts_o) > 1 else parts_o[0]
-    scale = _unified_scale(K, L, F.dtype, F.device)
+    scale = torch.cat(parts_s) if len(parts_s) > 1 else parts_s[0]
     KL = F.shape[1]
     flat = b * KL + j
     f = F.reshape(-1, 2, 3).index_select(0, flat)  # (S, 2, 3)
     dist = safe_norm(p.unsqueeze(1) - f)  # (S, 2)
-    return scale.index_select(0, j) * dist.sum(1) - off.reshape(-1).index_select(0, flat)
+    return scale.index_select(0, j) * (dist[:, 0] + dist[:, 1]) - off.reshape(-1).index_select(0, flat)
 
 
 def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Optional[Tensor], b: Tensor, j: Tensor,

@@ -181,13 +181,10 @@ class FusedFK(nn.Module):
         W = (torch.eye(4, dtype=q.dtype, device=q.device)[:3].expand(B, 3, 4) if root is None else root)
         W = W.reshape(B * 3, 4)
         out = [W]
-        # each level's weights, as one split (slices would each scatter into zeros in the backward)
-        levels = w.unsqueeze(1).split([4 * (self._bounds[k + 1] - self._bounds[k]) for k in range(self._num_levels)],
-                                      dim=3)
         for k in range(self._num_levels):
             lo, hi = self._bounds[k], self._bounds[k + 1]
             X = (W @ getattr(self, f"_G{k}")).view(B, 3, 3, (hi - lo) * 4)
-            W = (X * levels[k]).sum(2).reshape(B * 3, (hi - lo) * 4)
+            W = (X * w[:, None, :, 4 * lo:4 * hi]).sum(2).reshape(B * 3, (hi - lo) * 4)
             out.append(W)
         return torch.cat(out, dim=1)
 

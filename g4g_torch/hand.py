@@ -245,10 +245,9 @@ class HandModel(nn.Module):
             local = (Tp[..., :3, :3] @ self._point_offset.unsqueeze(-1)).squeeze(-1) + Tp[..., :3, 3]
             world = local @ R.transpose(1, 2) + trans.unsqueeze(1)
         K, L = self.K, self.L
-        spheres, foci, contacts = world.split([K, 2 * L, world.shape[1] - K - 2 * L], dim=1)
-        return PointSet(spheres=spheres, sphere_radii=self.sphere_radii,
-                        foci=foci.reshape(B, L, 2, 3), ellipsoid_radii=self.ellipsoid_radii,
-                        contacts=contacts, contact_radii=self.contact_radii)
+        return PointSet(spheres=world[:, :K], sphere_radii=self.sphere_radii,
+                        foci=world[:, K:K + 2 * L].reshape(B, L, 2, 3), ellipsoid_radii=self.ellipsoid_radii,
+                        contacts=world[:, K + 2 * L:], contact_radii=self.contact_radii)
 
     def palm_pose(self, q: Optional[torch.Tensor] = None) -> Tuple[torch.Tensor, torch.Tensor]:
         """Palm frame in the base frame at joint angles ``q`` (default: the init angles).

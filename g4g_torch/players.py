@@ -39,7 +39,7 @@ from . import energies as E
 from .al import ALResult, ALSettings, SparseViolations, augmented_lagrangian
 from .hand import HandModel, PointSet
 from .screen import PairScreen, check_margin, primitive_change, rigid_change, rigid_state
-from .se3 import euler_xyz_to_matrix, se3_exp, se3_exp_parts
+from .se3 import euler_xyz_to_matrix, se3_exp
 
 __all__ = ["RobotState", "move_object", "Player1", "Player2", "P2Result"]
 
@@ -65,8 +65,8 @@ class RobotState:
 
     def pose(self, omega: Tensor):
         """omega_R -> (trans (B,3), rot (B,3,3), q (B,M))."""
-        trans, euler, q = self.x(omega).split([3, 3, omega.shape[1] - 6], dim=1)
-        return trans, torch.bmm(self.R0, euler_xyz_to_matrix(euler)), q
+        x = self.x(omega)
+        return x[:, :3], self.R0 @ euler_xyz_to_matrix(x[:, 3:6]), x[:, 6:]
 
     def subset(self, idx: Tensor) -> "RobotState":
         return RobotState(self.R0[idx], self.lower[idx], self.upper[idx])
@@ -644,9 +644,8 @@ class Player1:
         S = rows.shape[0]
         tail = P.new_zeros(B, 0)
         if moved is not None:
-            vals, esc = vals.split([S, vals.shape[0] - S])
-            tail = torch.relu(esc.reshape(B, -1) + self.escape_margin) * has
-        return SparseViolations(rows, cols, torch.relu(offset[cols] - vals), tail)
+            tail = torch.relu(vals[S:].reshape(B, -1) + self.escape_margin) * has
+        return SparseViolations(rows, cols, torch.relu(offset[cols] - vals[:S]), tail)
 
     def num_fixed_constraints(self, num_points: int) -> int:
         """Constraints ahead of the escape terms: the nominal pairs ((K+L) N) and the self pairs."""
@@ -820,7 +819,8 @@ class Player2:
             Pi, ci, si, fi, radius_i, fl = rows_of(idx)
             delta = E.s_O(w, eps)
             if screen is not None:  # the violated pairs among the cached candidates (exact)
-                R, t = se3_exp_parts(delta)
+                T = se3_exp(delta)
+                R, t = T[:, :3, :3], T[:, :3, 3]
 
                 def values(r):
                     moved_r = (Pi[r] - ci[r, None]) @ R[r].detach().transpose(1, 2) + (t[r] + ci[r]).detach()[:, None]
@@ -831,8 +831,9 @@ class Player2:
                 j, n = torch.div(cols, N_i, rounding_mode="floor"), cols % N_i
                 # only the selected pairs' points move with a graph
                 c_sel = ci.index_select(0, rows)
+                T_sel = T.index_select(0, rows)
                 pc = Pi.reshape(-1, 3).index_select(0, rows * N_i + n) - c_sel
-                moved = (R.index_select(0, rows) @ pc.unsqueeze(-1)).squeeze(-1) + t.index_select(0, rows) + c_sel
+                moved = (T_sel[:, :3, :3] @ pc.unsqueeze(-1)).squeeze(-1) + T_sel[:, :3, 3] + c_sel
                 v = E._psi_at(si, ps.sphere_radii, fi, ps.ellipsoid_radii, None, rows, j, None,
                               pair_points=moved)
             else:

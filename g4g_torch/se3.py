@@ -22,7 +22,6 @@ because ``(t - sin t)/t^3`` loses precision to cancellation as ``t`` shrinks
 from __future__ import annotations
 
 import functools
-from typing import Tuple
 
 import torch
 from torch import Tensor
@@ -32,7 +31,6 @@ __all__ = [
     "so3_hat",
     "so3_exp",
     "se3_exp",
-    "se3_exp_parts",
     "transform_points",
     "euler_xyz_to_matrix",
     "matrix_to_quaternion",
@@ -170,24 +168,18 @@ def se3_exp(delta: Tensor) -> Tensor:
     Returns:
         (B, 4, 4) homogeneous transforms.
     """
-    rot, trans = se3_exp_parts(delta)
-    top = torch.cat([rot, trans[..., None]], -1)
-    bottom = torch.zeros_like(top[..., :1, :])
-    bottom[..., 0, 3] = 1.0
-    return torch.cat([top, bottom], -2)
-
-
-def se3_exp_parts(delta: Tensor) -> Tuple[Tensor, Tensor]:
-    """:func:`se3_exp` as its rotation (B, 3, 3) and translation (B, 3), without the 4x4 (whose
-    assembly and slicing cost more than the map itself at small batches)."""
-    omega, v = delta.split([3, delta.shape[-1] - 3], dim=-1)
+    omega, v = delta[..., :3], delta[..., 3:]
     a, b, c = _so3_coefficients(omega)
     w = so3_hat(omega)
     w2 = w @ w
     eye = _eye_like(w)
     rot = eye + a[..., None, None] * w + b[..., None, None] * w2
     jac = eye + b[..., None, None] * w + c[..., None, None] * w2
-    return rot, (jac @ v[..., None]).squeeze(-1)
+    trans = (jac @ v[..., None])[..., 0]
+    top = torch.cat([rot, trans[..., None]], -1)
+    bottom = torch.zeros_like(top[..., :1, :])
+    bottom[..., 0, 3] = 1.0
+    return torch.cat([top, bottom], -2)
 
 
 def transform_points(transform: Tensor, points: Tensor) -> Tensor:
@@ -222,8 +214,7 @@ def euler_xyz_to_matrix(euler: Tensor) -> Tensor:
     base, cos_part, sin_part = _constants("euler", euler.dtype, euler.device)
     cs = euler.unsqueeze(-1).unsqueeze(-1)  # (B, 3, 1, 1)
     M = torch.addcmul(torch.addcmul(base, torch.cos(cs), cos_part), torch.sin(cs), sin_part)
-    rx, ry, rz = M.unbind(1)  # one node for the three (slices would each scatter in the backward)
-    return torch.bmm(torch.bmm(rx, ry), rz)
+    return M[:, 0] @ M[:, 1] @ M[:, 2]
 
 
 def _safe_unit(q: Tensor) -> Tensor:

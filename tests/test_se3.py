@@ -11,7 +11,6 @@ from g4g_torch.se3 import (
     matrix_to_quaternion,
     quaternion_to_matrix,
     se3_exp,
-    se3_exp_parts,
     so3_exp,
     so3_hat,
     transform_points,
@@ -55,20 +54,6 @@ def test_se3_exp_matches_expm(gen, scale):
     for i in range(delta.shape[0]):
         ref = scipy.linalg.expm(_twist_matrix(delta[i].numpy()))
         np.testing.assert_allclose(ours[i], ref, atol=1e-13, rtol=0)
-
-
-@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
-def test_se3_exp_parts_are_the_blocks_of_se3_exp(gen, dtype):
-    delta = _randn(gen, 12, 6).to(dtype)
-    delta[:6, :3] *= 0.05  # small and large angles: both branches of the coefficients
-    rot, trans = se3_exp_parts(delta)
-    T = se3_exp(delta)
-    assert torch.equal(rot, T[:, :3, :3]) and torch.equal(trans, T[:, :3, 3])
-    w = delta.clone().requires_grad_(True)
-    g_parts = torch.autograd.grad(sum(x.sin().sum() for x in se3_exp_parts(w)), w)[0]
-    T = se3_exp(w)
-    g_full = torch.autograd.grad(T[:, :3, :3].sin().sum() + T[:, :3, 3].sin().sum(), w)[0]
-    torch.testing.assert_close(g_parts, g_full, rtol=0, atol=0)
 
 
 def test_se3_exp_pure_translation_and_rotation(gen):
