@@ -10,13 +10,16 @@ run share the keys (the same objects, seeds and starts), so the resampling is pa
 bootstrap draw picks keys with replacement and compares the variant's grasps in those keys with
 the baseline's.
 
-    python experiments/pool_reports.py RUN_DIR[=LABEL] [RUN_DIR[=LABEL] ...] [--baseline game] [--json OUT.json]
+    python experiments/pool_reports.py RUN_DIR[=LABEL] [RUN_DIR[=LABEL] ...] [--baseline game] [--across] [--json OUT.json]
 
 A RUN_DIR is game_report.py's ``--out`` folder (its ``grasps.csv``), or the CSV itself. With
 ``=LABEL``, only that run's default rows (variant ``game``) are read, as the variant LABEL: two
 runs of the same objects and seeds by two versions of the code, ``OLD=before NEW``, are then
 compared like two variants of one run (their solves pair on object and seed; on the object alone
-when a CSV has no seed column, and then each run must be of one seed). The
+when a CSV has no seed column, and then each run must be of one seed). With ``--across``, every
+run's solves pair on object and seed: a run of variants only (``game_report.py --methods ""
+--variants ...``) then compares with the default rows of an earlier run of the same seeds and
+code; a (robot, variant) may then come from one run per seed only. The
 table per robot and variant: grasps and solves pooled, the median of ``--column`` (default the
 normalised escape |delta / eps|), its difference from the baseline's with a 90 % interval, the
 share of grasps that Player 2 escapes to a corner of the eps box (|delta / eps| within 0.1 % of
@@ -37,10 +40,12 @@ CORNER_REL = 1e-3  #: an escape within this fraction of CORNER counts as one to 
 NEEDED = ("robot", "variant", "object", "status", "seconds_per_grasp")
 
 
-def read_rows(sources, column):
-    """Rows of the game_report CSVs in ``sources`` (folders or files), each tagged with its solve key."""
+def read_rows(sources, column, across=False):
+    """Rows of the game_report CSVs in ``sources`` (folders or files), each tagged with its solve key.
+    ``across``: solves pair across the files on (object, seed), as for labelled sources."""
     rows = []
-    labelled = any(_split_label(src)[1] for src in sources)
+    labelled = across or any(_split_label(src)[1] for src in sources)
+    origin = {}  # (robot, variant, key) -> the file it came from (across files: one file only)
     seeded = True  # labelled runs pair on (object, seed); on the object alone if a run has no seeds
     for i, src in enumerate(sources):
         src, label = _split_label(src)
@@ -70,6 +75,13 @@ def read_rows(sources, column):
             seed = r.get("seed") or f"file{i}"
             seeded &= bool(r.get("seed"))
             key = (r["object"], str(seed) if labelled else f"{i}:{seed}")
+            if across:
+                if not r.get("seed"):
+                    raise SystemExit(f"pool_reports: {f}, line {n}: --across needs a seed column")
+                first = origin.setdefault((r["robot"], r["variant"], key), f)
+                if first != f:
+                    raise SystemExit(f"pool_reports: --across: robot {r['robot']!r}, variant {r['variant']!r}, "
+                                     f"object {r['object']!r}, seed {seed} is in both {first} and {f}")
             rows.append({"robot": r["robot"], "variant": r["variant"], "key": key,
                          "status": r["status"], "value": value, "seconds": secs})
     if labelled and not seeded:  # an older CSV without seeds: each run must then hold one seed
@@ -145,11 +157,13 @@ def main(argv=None) -> int:
     ap.add_argument("--column", default="escape_normalised", help="the CSV column to compare")
     ap.add_argument("--draws", type=int, default=2000, help="bootstrap draws")
     ap.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
+    ap.add_argument("--across", action="store_true", help="pair the solves across runs on object and seed "
+                    "(runs of the same seeds holding different variants)")
     ap.add_argument("--json", default=None, help="also write the table as JSON here")
     args = ap.parse_args(argv)
     if args.draws < 1:
         raise SystemExit(f"pool_reports: --draws must be >= 1, got {args.draws}")
-    table = summarise(read_rows(args.runs, args.column), args.baseline, args.draws, args.seed)
+    table = summarise(read_rows(args.runs, args.column, args.across), args.baseline, args.draws, args.seed)
     print(f"| robot | variant | grasps (solves) | median {args.column} | minus {args.baseline} (90 % interval) "
           f"| at the box corner | infeasible | s/grasp |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")

@@ -337,6 +337,28 @@ def test_pool_reports_compares_two_runs_of_the_same_seeds_by_label(tmp_path):
         P.main([f"{tmp_path / 'x.csv'}=before"])
 
 
+def test_pool_reports_across_pairs_a_variants_only_run_with_an_earlier_run(tmp_path):
+    """pool_reports.py --across: a run of one variant only pairs with another run's default rows on
+    object and seed (without it, nothing pairs); a variant in two runs of the same seed is refused."""
+    P = _module("pool_reports")
+    rng = np.random.default_rng(3)
+    base = {(obj, seed): rng.uniform(1.0, 2.0, 4) for obj in ("mug", "sphere") for seed in (600, 700)}
+    for run, v, shift in (("defaults", "game", 0.0), ("variant", "warm", 0.2)):
+        _report_csv(tmp_path / f"{run}.csv", [{"robot": "shadow", "variant": v, "object": obj, "seed": seed,
+                                               "status": "stalled", "escape_normalised": x + shift}
+                                              for (obj, seed), vals in base.items() for x in vals])
+    out = tmp_path / "pooled.json"
+    runs = [str(tmp_path / "defaults.csv"), str(tmp_path / "variant.csv")]
+    assert P.main(runs + ["--draws", "100", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["results"]["shadow"]["warm"]["paired_solves"] == 0
+    assert P.main(runs + ["--across", "--draws", "100", "--json", str(out)]) == 0
+    warm = json.loads(out.read_text())["results"]["shadow"]["warm"]
+    assert warm["paired_solves"] == 4 and warm["interval_90"] == pytest.approx([0.2, 0.2])
+    (tmp_path / "copy.csv").write_text((tmp_path / "defaults.csv").read_text())
+    with pytest.raises(SystemExit, match="variant 'game', object 'mug', seed 600 is in both"):
+        P.main([runs[0], str(tmp_path / "copy.csv"), "--across"])
+
+
 def test_pool_reports_names_bad_input(tmp_path):
     P = _module("pool_reports")
     with pytest.raises(SystemExit, match="no such game_report CSV"):
