@@ -19,7 +19,7 @@ compared like two variants of one run (their solves pair on object and seed; on 
 when a CSV has no seed column, and then each run must be of one seed). With ``--across``, every
 run's solves pair on object and seed: a run of variants only (``game_report.py --methods ""
 --variants ...``) then compares with the default rows of an earlier run of the same seeds and
-code; a (robot, variant) may then come from one run per seed only. The
+code. Wherever solves pair across runs, a (robot, variant) may come from one run per seed only. The
 table per robot and variant: grasps and solves pooled, the median of ``--column`` (default the
 normalised escape |delta / eps|), its difference from the baseline's with a 90 % interval, the
 share of grasps that Player 2 escapes to a corner of the eps box (|delta / eps| within 0.1 % of
@@ -45,7 +45,7 @@ def read_rows(sources, column, across=False):
     ``across``: solves pair across the files on (object, seed), as for labelled sources."""
     rows = []
     labelled = across or any(_split_label(src)[1] for src in sources)
-    origin = {}  # (robot, variant, key) -> the file it came from (across files: one file only)
+    origin = {}  # (robot, variant, key) -> its file: where keys pair across files, one file each
     seeded = True  # labelled runs pair on (object, seed); on the object alone if a run has no seeds
     for i, src in enumerate(sources):
         src, label = _split_label(src)
@@ -75,12 +75,12 @@ def read_rows(sources, column, across=False):
             seed = r.get("seed") or f"file{i}"
             seeded &= bool(r.get("seed"))
             key = (r["object"], str(seed) if labelled else f"{i}:{seed}")
-            if across:
-                if not r.get("seed"):
-                    raise SystemExit(f"pool_reports: {f}, line {n}: --across needs a seed column")
+            if across and not r.get("seed"):
+                raise SystemExit(f"pool_reports: {f}, line {n}: --across needs a seed column")
+            if labelled:  # keys pair across files: two files' rows of one variant would merge
                 first = origin.setdefault((r["robot"], r["variant"], key), f)
                 if first != f:
-                    raise SystemExit(f"pool_reports: --across: robot {r['robot']!r}, variant {r['variant']!r}, "
+                    raise SystemExit(f"pool_reports: robot {r['robot']!r}, variant {r['variant']!r}, "
                                      f"object {r['object']!r}, seed {seed} is in both {first} and {f}")
             rows.append({"robot": r["robot"], "variant": r["variant"], "key": key,
                          "status": r["status"], "value": value, "seconds": secs})

@@ -331,6 +331,11 @@ def test_pool_reports_compares_two_runs_of_the_same_seeds_by_label(tmp_path):
                    "--json", str(out)]) == 0
     res = json.loads(out.read_text())["results"]["shadow"]
     assert res["game"]["paired_solves"] == 2 and res["game"]["interval_90"] == pytest.approx([-0.1, -0.1])
+    # two unlabelled runs of the same seeds beside a labelled one would merge their solves: refused
+    (tmp_path / "new_copy.csv").write_text((tmp_path / "new.csv").read_text())
+    with pytest.raises(SystemExit, match="variant 'game', object 'mug', seed 0 is in both"):
+        P.main([f"{tmp_path / 'old.csv'}=before", str(tmp_path / "new.csv"), str(tmp_path / "new_copy.csv"),
+                "--baseline", "before"])
     with pytest.raises(SystemExit, match="no rows of the default variant 'game'"):
         _report_csv(tmp_path / "x.csv", [{"robot": "shadow", "variant": "x", "object": "mug", "seed": 0,
                                          "status": "cycle", "escape_normalised": 1.0}])
