@@ -148,16 +148,21 @@ def read_csv(path: Path):
 
 
 def parse_kv(items):
-    """['k=v', ...] -> {k: literal v}."""
+    """['k=v', ...] -> {k: v}, v a Python literal (``True``, ``1e-3``, ``'float32'``) or JSON
+    (``true``, ``null``), as ``g4g --solver`` takes it; else the string."""
     out = {}
     for item in items or ():
         k, sep, v = item.partition("=")
         if not sep or not k.strip():
             raise SystemExit(f"expected KEY=VALUE, got {item!r}")
+        v = v.strip()
         try:
-            out[k.strip()] = ast.literal_eval(v.strip())
+            out[k.strip()] = ast.literal_eval(v)
         except (ValueError, SyntaxError):
-            out[k.strip()] = v.strip()
+            try:
+                out[k.strip()] = json.loads(v)
+            except json.JSONDecodeError:
+                out[k.strip()] = v
     return out
 
 

@@ -61,6 +61,8 @@ class ALResult:
     fevals: int  #: objective evaluations (whole batch)
     mu: Optional[Tensor] = None  #: (B, P) multipliers at the end (to warm-start a related solve)
     rescued: int = 0  #: samples that a second, stiffer solve replaced (Player 1's rescue)
+    stiff: Optional[Tensor] = None  #: (B,) bool, Player 1's ``rescue_predict``: the rows whose
+    #: solve with the plain weights ended inside the object (to be solved stiff at once next time)
 
 
 @dataclass
@@ -87,7 +89,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
                          fn_inner: Optional[ObjectiveFn] = None,
                          on_outer: Optional[Callable[[Tensor, Tensor], None]] = None,
                          mu0: Optional[Tensor] = None, rho_init: Optional[Tensor] = None,
-                         min_outer: Optional[int] = None) -> ALResult:
+                         min_outer: Optional[int] = None, scale: Optional[Tensor] = None) -> ALResult:
     """Minimise f(w) subject to g(w) = 0 (g >= 0 are the clipped violations), per sample.
 
     Each outer step runs one L-BFGS on the samples still running only, so a few slow samples
@@ -110,6 +112,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             penalties (default ``settings.rho0``), a solve continues from the multipliers of a
             related one (a warm start; constraints appended since then start at 0).
         min_outer: overrides ``settings.min_outer`` (a warm start's penalty is already grown).
+        scale: (B,) per-sample factors on ``settings.constraint_scale`` (None: 1 for all).
     Returns:
         :class:`ALResult`.
     """
@@ -135,6 +138,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
     viol = g0.max(dim=1).values if P else torch.zeros(B, dtype=dt, device=dev)
     last_f, last_v = f0.detach().clone(), viol.clone()
     fevals = 0
+    cs_all = None if scale is None else scale.detach().to(dtype=dt, device=dev).reshape(B) * settings.constraint_scale
     cs = float(settings.constraint_scale)
     if f_min is not None:  # feasible and at the lower bound of f: nothing to do
         running &= ~((viol < settings.tol) & (f0 <= f_min))
@@ -149,6 +153,11 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
         opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
                                 line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
         mu_k, rho_k = mu[idx], rho[idx]
+        if cs_all is not None:
+            cs = cs_all[idx]
+            cs_rows = cs.unsqueeze(1)
+        else:
+            cs_rows = cs
         if on_outer is not None:
             with torch.no_grad():
                 on_outer(w0, idx)
@@ -159,12 +168,12 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             opt.zero_grad()
             f, g = inner(w, idx)
             if isinstance(g, SparseViolations):
-                v, t = g.values * cs, g.tail * cs
+                v, t = g.values * (cs if cs_all is None else cs[g.rows]), g.tail * cs_rows
                 head = P - t.shape[1]
                 loss = (f.sum() + (mu_k[g.rows, g.cols] * v + 0.5 * rho_k[g.rows] * v * v).sum()
                         + ((mu_k[:, head:] * t).sum(1) + 0.5 * rho_k * (t * t).sum(1)).sum())
             else:
-                g = g * cs
+                g = g * cs_rows
                 loss = (f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)).sum()
             loss.backward()
             fevals += 1
@@ -181,7 +190,7 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
             v = g.max(dim=1).values if P else torch.zeros_like(f)
             steps[idx] += 1
             last_f[idx], last_v[idx] = f, v
-            mu[idx] = mu_k + rho_k.unsqueeze(1) * (g * cs)
+            mu[idx] = mu_k + rho_k.unsqueeze(1) * (g * cs_rows)
             rho[idx] = (rho_k * settings.rho_factor).clamp(max=settings.rho_max)
             rel = (viol[idx] - v) / viol[idx].clamp_min(torch.finfo(v.dtype).tiny)
             feasible = v < settings.tol

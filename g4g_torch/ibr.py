@@ -96,6 +96,7 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
     log: List[Dict[str, object]] = []
     p1_mu: Optional[Tensor] = None  # (B, P0) Player 1's multipliers of the nominal and self pairs
     p1_rho: Optional[Tensor] = None  # (B,) and its penalties, for warm starts
+    p1_stiff = torch.zeros(B, dtype=torch.bool, device=dev)  # Player 1 had to rescue them last round
     for t in range(1, settings.T + 1):
         idx = torch.nonzero(status == RUNNING).flatten()
         if idx.numel() == 0:
@@ -108,7 +109,11 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
             kw["warm"] = (p1_mu[idx], (p1_rho[idx] / settings.warm_rho_divisor).clamp_min(p1.settings.rho0))
         if normals is not None:
             kw["normals"] = normals[idx]
+        if getattr(p1, "rescue_predict", False) and t > 1:
+            kw["stiff"] = p1_stiff[idx]
         r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked, **kw)
+        if getattr(r1, "stiff", None) is not None:
+            p1_stiff[idx] = r1.stiff
         if settings.warm_start and getattr(r1, "mu", None) is not None:
             if p1_mu is None:
                 p1_mu = torch.zeros(B, p1.num_fixed_constraints(points.shape[1]), dtype=dt, device=dev)

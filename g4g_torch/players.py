@@ -179,7 +179,8 @@ class Player1:
                  surface_points: Optional[int] = None, axis_push: float = 0.0,
                  rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
                  stiff_start: Optional[float] = None, contact_tol: float = 0.0,
-                 screen_margin: Optional[float] = 3e-3, escape_leading: bool = False):
+                 screen_margin: Optional[float] = 3e-3, escape_leading: bool = False,
+                 rescue_predict: bool = False):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
@@ -203,6 +204,11 @@ class Player1:
         #: rescue_tol (m) are solved again from their start, with the violations weighed
         #: rescue_scale times more inside L_rho (kept if that penetrates less); None: never
         self.rescue_tol = float(rescue_tol)
+        self.rescue_predict = bool(rescue_predict)  #: :meth:`solve` flags the rows whose solve
+        #: with the plain weights ended inside the object (``ALResult.stiff``); the game solves
+        #: them in its next round with the rescue's weights at once, in the same solve as the other
+        #: rows (per-sample weights), and rescues them, if need be, with the plain weights. A row
+        #: solved stiff is not flagged, so the round after it starts plain again
         if stiff_start is not None and not stiff_start > 0:
             raise ValueError(f"stiff_start must be > 0 or None, got {stiff_start!r}")
         self.stiff_start = stiff_start  #: a solve with nothing to block (the baseline, the game's
@@ -443,7 +449,7 @@ class Player1:
 
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor] = None, warm: Optional[Tuple[Tensor, Tensor]] = None,
-              normals: Optional[Tensor] = None) -> ALResult:
+              normals: Optional[Tensor] = None, stiff: Optional[Tensor] = None) -> ALResult:
         """Solve P1-dagger from omega0 (B, 6+M) against object points (B, N, 3).
 
         ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
@@ -459,6 +465,11 @@ class Player1:
         ``escape_points`` object points closest to the hand at that escape (chosen afresh at
         each outer step); the violations that the multipliers and stop tests see stay exact.
         ``normals`` (B, N, 3): the points' outward normals, for :attr:`escape_leading`.
+
+        ``stiff`` (B,) bool: rows to solve with the rescue's weights (``rescue_scale`` times the
+        plain ones) from the start, beside the others in one solve; a flagged row left inside the
+        object is rescued with the plain weights. With :attr:`rescue_predict` the result's
+        ``stiff`` flags the rows whose solve with the plain weights ended inside.
         """
         if delta is not None:  # escapes that are zero for every sample have nothing to block
             d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
@@ -470,10 +481,17 @@ class Player1:
             # through the cloud), then the paper's schedule from there (they reach their contacts)
             first = self._solve(state, omega0, points, centre, None, None, self._stiffer(self.stiff_start), normals)
             omega0 = first.omega
-        res = self._solve(state, omega0, points, centre, delta, warm, self.settings, normals)
+        scale = None
+        if stiff is not None and self.rescue_scale and bool(stiff.any()):
+            scale = torch.where(stiff, omega0.new_tensor(float(self.rescue_scale)), omega0.new_tensor(1.0))
+        else:
+            stiff = None
+        res = self._solve(state, omega0, points, centre, delta, warm, self.settings, normals, scale=scale)
         if first is not None:
             res.fevals += first.fevals
             res.outer_steps += first.outer_steps
+        if self.rescue_predict:
+            res.stiff = torch.zeros(omega0.shape[0], dtype=torch.bool, device=omega0.device)
         if not self.rescue_scale:
             return res
         pen = self.penetration(state, res.omega, points)
@@ -482,9 +500,14 @@ class Player1:
             return res
         # a start that ended inside the object (a link threaded through the sparse cloud while
         # the penalty was still weak) is solved again from its start with stiffer penalties
-        again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
-                            None if delta is None else delta[bad], None, self._stiffer(self.rescue_scale),
-                            None if normals is None else normals[bad])
+        if stiff is None:
+            again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
+                                None if delta is None else delta[bad], None, self._stiffer(self.rescue_scale),
+                                None if normals is None else normals[bad])
+        else:  # the rows solved stiff are rescued with the plain weights, the others stiff
+            again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
+                                None if delta is None else delta[bad], None, self.settings,
+                                None if normals is None else normals[bad], scale=1.0 / scale[bad] * self.rescue_scale)
         better = self.penetration(state.subset(bad), again.omega, points[bad]) < pen[bad]
         take, src = bad[better], torch.nonzero(better).flatten()
         res.omega[take], res.f[take], res.violation[take] = again.omega[src], again.f[src], again.violation[src]
@@ -494,6 +517,8 @@ class Player1:
             res.mu[take] = again.mu[src]
         res.fevals += again.fevals
         res.rescued = int(take.numel())
+        if res.stiff is not None:  # the rows whose first solve had the plain weights and ended inside
+            res.stiff[bad] = True if stiff is None else ~stiff[bad]
         return res
 
     def _stiffer(self, factor: float) -> ALSettings:
@@ -508,7 +533,7 @@ class Player1:
 
     def _solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
                delta: Optional[Tensor], warm: Optional[Tuple[Tensor, Tensor]], settings: ALSettings,
-               normals: Optional[Tensor] = None) -> ALResult:
+               normals: Optional[Tensor] = None, scale: Optional[Tensor] = None) -> ALResult:
         def fn(w, idx):
             d = None if delta is None else delta[idx]
             f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
@@ -521,7 +546,7 @@ class Player1:
         k = self.escape_points
         restrict = delta is not None and bool(k) and k < points.shape[1]
         if not self.sparse and not restrict:
-            return augmented_lagrangian(fn, omega0, settings, f_min=0.0, **ws)
+            return augmented_lagrangian(fn, omega0, settings, f_min=0.0, scale=scale, **ws)
         B = omega0.shape[0]
         on_outer = None
         if restrict:
@@ -584,7 +609,8 @@ class Player1:
                             else self.escape_violation(ps, P, c_i, d, dense))
             return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 
-        return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer, **ws)
+        return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer,
+                                    scale=scale, **ws)
 
     def _pair_table(self, N: int, radii: Tensor) -> Tuple[Tensor, Tensor, Tensor]:
         """The columns of the nominal and self-collision pairs (the layout of :meth:`terms`:

@@ -96,6 +96,10 @@ class GraspSolverCfg:
     #: x 10 grasps per hand, same seeds, None -> 10): the game's 'infeasible' games 5 / 10 / 52 /
     #: 2 -> 3 / 1 / 0 / 2 % and its 'strict' success 82 / 63 / 14 / 68 -> 84 / 71 / 18 / 66 %
     #: (barrett / allegro / shadow / leap)
+    p1_rescue_predict: bool = False  #: a sample that Player 1 had to rescue in a round is solved
+    #: with the rescue's weights at once in the next (per-sample weights, in the same solve as the
+    #: others), and rescued with the plain weights if that ends inside; the round after, plain
+    #: again. It spares most rescue solves
     p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
     p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
     contact_tol: float = 0.0  #: c (m of clearance): Player 2's twist is collision-free when each
@@ -237,7 +241,8 @@ class GraspSolver:
                                self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
                                escape_margin=self.cfg.p1_escape_margin,
                                surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
-                               rescue_scale=self.cfg.p1_rescue_scale, stiff_start=self.cfg.p1_stiff_start,
+                               rescue_scale=self.cfg.p1_rescue_scale,
+                               rescue_predict=self.cfg.p1_rescue_predict, stiff_start=self.cfg.p1_stiff_start,
                                contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin,
                                escape_leading=self.cfg.p1_escape_leading)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,

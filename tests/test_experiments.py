@@ -210,6 +210,15 @@ def test_force_sweep_solves_when_no_grasps_given(mesh_folder, tmp_path):
     assert len(rows) == 2 * 2 and {r["grasp_source"] for r in rows} == {"solved"}
 
 
+def test_compare_options_take_python_literals_and_json():
+    """compare.py's --solver values: Python literals or JSON (as g4g --solver), else strings."""
+    C = _module("compare")
+    kv = C.parse_kv(["a=True", "b=true", "c=null", "d=1e-3", "e='float32'", "f=float32", "g=[1, 2]"])
+    assert kv == {"a": True, "b": True, "c": None, "d": 1e-3, "e": "float32", "f": "float32", "g": [1, 2]}
+    with pytest.raises(SystemExit):
+        C.parse_kv(["novalue"])
+
+
 def test_objects_from_builtin_names_and_plain_folder(tmp_path):
     C = _module("compare")
     objs = C.resolve_objects("cube_small,mug")

@@ -251,6 +251,51 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
         GraspSolver("barrett", GraspSolverCfg(p1_rescue_scale=-1.0))
 
 
+def test_player1_rescue_predict_solves_flagged_rows_stiff_at_once(monkeypatch):
+    """With p1_rescue_predict, Player 1 flags the rows whose solve with the plain weights ended
+    inside the object; the game solves those rows with the rescue's weights in its next round (in
+    the same solve as the others) and rescues them, if need be, with the plain weights."""
+    from dataclasses import replace
+
+    from g4g_torch import players
+    from g4g_torch.players import Player1
+
+    sphere = ObjectModel.builtin("sphere")
+    s = GraspSolver("allegro", GraspSolverCfg(method="game", T=2, W1=6, W2=6, p2_starts=4,
+                                              p1_rescue_predict=True))
+    p1 = s.player1
+    points, centre, state, omega0 = s.prepare(sphere, 6, seed=1)
+    plain = Player1(p1.hand, p1.settings, escape_points=p1.escape_points, escape_margin=p1.escape_margin,
+                    surface_points=p1.surface_points)
+    pen = plain.penetration(state, plain.solve(state, omega0, points, centre, None).omega, points)
+    first = p1.solve(state, omega0, points, centre, None)
+    assert torch.equal(first.stiff, pen > p1.rescue_tol) and int(first.stiff.sum()) >= 2
+    # all rows flagged: the first solve is the stiff one; the rescue (plain weights) flags nothing
+    stiff = Player1(p1.hand, replace(p1.settings, constraint_scale=p1.rescue_scale),
+                    escape_points=p1.escape_points, escape_margin=p1.escape_margin, surface_points=p1.surface_points)
+    flagged = torch.ones(6, dtype=torch.bool)
+    a = p1.solve(state, omega0, points, centre, None, stiff=flagged)
+    b = stiff.solve(state, omega0, points, centre, None)
+    pen_b = stiff.penetration(state, b.omega, points)
+    fine = pen_b <= p1.rescue_tol
+    assert bool(fine.any()) and torch.equal(a.omega[fine], b.omega[fine])
+    assert not bool(a.stiff.any())
+    # the game hands round 1's flags to round 2
+    seen = []
+    orig = players.Player1.solve
+
+    def spy(self, *args, **kw):
+        seen.append(kw.get("stiff"))
+        res = orig(self, *args, **kw)
+        seen.append(res.stiff.clone())
+        return res
+
+    monkeypatch.setattr(players.Player1, "solve", spy)
+    res = s.solve(sphere, num_grasps=6, seed=1)
+    assert len(seen) == 4 and seen[0] is None and int(res.rounds.min()) == 2  # all 6 played round 2
+    assert bool(seen[1].any()) and torch.equal(seen[2], seen[1])
+
+
 def test_player1_stiff_start_is_a_continuation(cube):
     """With nothing to block, Player 1 first solves with stiffer penalties, then with the
     default ones from there; with an escape to block it solves as before."""

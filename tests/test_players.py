@@ -1,4 +1,6 @@
 """Player 2 on cages whose answer is known, Player 1's constraint semantics, the AL solver."""
+from dataclasses import replace
+
 import pytest
 import torch
 
@@ -442,6 +444,24 @@ def test_al_constraint_scale_reaches_the_same_solution_in_fewer_steps():
     assert float(scaled.violation.max()) < 1e-7
     assert abs(float(scaled.omega[0, 0]) - 1e-3) < 1e-6
     assert int(scaled.outer_steps.max()) < int(plain.outer_steps.max()) or float(plain.violation.max()) > 1e-7
+
+
+def test_al_per_sample_scale():
+    """``scale`` (B,) multiplies constraint_scale row by row: a uniform one is the settings' scale,
+    and a mixed one gives each row its own multiplier units (min (x - 2)^2 s.t. x <= 1: at the
+    solution mu * scale = 2, so the scaled row's mu is 10 times smaller)."""
+    def fn(w, idx):
+        return (w[:, 0] - 2.0) ** 2, torch.relu(w - 1.0)
+
+    w0 = torch.full((2, 1), 3.0, dtype=DT)
+    st = ALSettings(tol=1e-8, min_outer=100)
+    uniform = augmented_lagrangian(fn, w0, st, scale=torch.full((2,), 10.0, dtype=DT))
+    scaled = augmented_lagrangian(fn, w0, replace(st, constraint_scale=10.0))
+    assert torch.equal(uniform.omega, scaled.omega) and torch.equal(uniform.mu, scaled.mu)
+    mixed = augmented_lagrangian(fn, w0, st, scale=torch.tensor([1.0, 10.0], dtype=DT))
+    assert torch.allclose(mixed.omega, torch.ones(2, 1, dtype=DT), atol=1e-6)
+    assert float(mixed.mu[0, 0]) == pytest.approx(2.0, rel=1e-3)
+    assert float(mixed.mu[1, 0]) == pytest.approx(0.2, rel=1e-3)
 
 
 def test_al_inner_stand_in_and_outer_hook():
