@@ -482,6 +482,9 @@ class Player1:
             first = self._solve(state, omega0, points, centre, None, None, self._stiffer(self.stiff_start), normals)
             omega0 = first.omega
         scale = None
+        if stiff is not None and (stiff.dtype != torch.bool or tuple(stiff.shape) != (omega0.shape[0],)):
+            raise ValueError(f"stiff must be a bool tensor of shape ({omega0.shape[0]},), got "
+                             f"{stiff.dtype} {tuple(stiff.shape)}")
         if stiff is not None and self.rescue_scale and bool(stiff.any()):
             scale = torch.where(stiff, omega0.new_tensor(float(self.rescue_scale)), omega0.new_tensor(1.0))
         else:

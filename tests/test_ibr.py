@@ -280,6 +280,8 @@ def test_player1_rescue_predict_solves_flagged_rows_stiff_at_once(monkeypatch):
     fine = pen_b <= p1.rescue_tol
     assert bool(fine.any()) and torch.equal(a.omega[fine], b.omega[fine])
     assert not bool(a.stiff.any())
+    with pytest.raises(ValueError, match="stiff must be a bool tensor of shape"):
+        p1.solve(state, omega0, points, centre, None, stiff=torch.ones(5, dtype=torch.bool))
     # the game hands round 1's flags to round 2
     seen = []
     orig = players.Player1.solve
