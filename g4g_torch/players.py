@@ -503,14 +503,12 @@ class Player1:
             return res
         # a start that ended inside the object (a link threaded through the sparse cloud while
         # the penalty was still weak) is solved again from its start with stiffer penalties
-        if stiff is None:
-            again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
-                                None if delta is None else delta[bad], None, self._stiffer(self.rescue_scale),
-                                None if normals is None else normals[bad])
-        else:  # the rows solved stiff are rescued with the plain weights, the others stiff
-            again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
-                                None if delta is None else delta[bad], None, self.settings,
-                                None if normals is None else normals[bad], scale=1.0 / scale[bad] * self.rescue_scale)
+        # with ``stiff``: the rows solved stiff are rescued with the plain weights, the others stiff
+        settings, rescue = ((self._stiffer(self.rescue_scale), None) if stiff is None
+                            else (self.settings, self.rescue_scale / scale[bad]))
+        again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
+                            None if delta is None else delta[bad], None, settings,
+                            None if normals is None else normals[bad], scale=rescue)
         better = self.penetration(state.subset(bad), again.omega, points[bad]) < pen[bad]
         take, src = bad[better], torch.nonzero(better).flatten()
         res.omega[take], res.f[take], res.violation[take] = again.omega[src], again.f[src], again.violation[src]

@@ -99,7 +99,8 @@ class GraspSolverCfg:
     p1_rescue_predict: bool = False  #: a sample that Player 1 had to rescue in a round is solved
     #: with the rescue's weights at once in the next (per-sample weights, in the same solve as the
     #: others), and rescued with the plain weights if that ends inside; the round after, plain
-    #: again. It spares most rescue solves
+    #: again. Measured: Barrett's bench at batch 128 14 % faster, its escape +0.023 (-0.032, +0.077);
+    #: ShadowHand's escape +0.176 (+0.038, +0.219), so it is off (README, "Measured: speed")
     p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
     p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
     contact_tol: float = 0.0  #: c (m of clearance): Player 2's twist is collision-free when each
