@@ -225,8 +225,9 @@ def _bench_worker(robot, cfg, objects, batch, seed, threads, barrier, queue):
         torch.set_num_threads(threads)
         solver = GraspSolver(robot, cfg)
         objs = [(name, load_object(name)) for name in objects]
-        # warm-up: the first solve pays one-off import and allocation costs
-        solver.solve(objs[0][1], num_grasps=1, seed=999)
+        # warm-up: the first solve pays one-off import, allocation and compile costs (2 grasps:
+        # torch.compile traces batch size 1 on its own)
+        solver.solve(objs[0][1], num_grasps=2, seed=999)
     except Exception as e:  # noqa: BLE001 - reported by the parent
         if barrier is not None:
             barrier.abort()

@@ -36,6 +36,7 @@ import torch
 from torch import Tensor
 
 from . import energies as E
+from .compiled import CompiledBackbone
 from .al import ALResult, ALSettings, SparseViolations, augmented_lagrangian
 from .hand import HandModel, PointSet
 from .screen import PairScreen, check_margin, primitive_change, rigid_change, rigid_state
@@ -180,13 +181,15 @@ class Player1:
                  rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
                  stiff_start: Optional[float] = None, contact_tol: float = 0.0,
                  screen_margin: Optional[float] = 3e-3, escape_leading: bool = False,
-                 rescue_predict: bool = False):
+                 rescue_predict: bool = False, compile: bool = False):
         if escape_min not in ("hard", "smooth"):
             raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
         fr = tuple(float(f) for f in escape_fractions)
         if not fr or any(not (0.0 < f <= 1.0) for f in fr):
             raise ValueError(f"escape_fractions must be numbers in (0, 1], got {escape_fractions!r}")
         self.hand, self.settings = hand, settings
+        self._backbone = CompiledBackbone(hand) if compile else None  #: the inner solves' posed
+        #: hand and J as one torch.compile graph (:mod:`g4g_torch.compiled`); None: eager
         self._tables = {}  # (N, dtype, device) -> the pair columns' table (:meth:`_pair_table`)
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
         self.escape_fractions = fr
@@ -575,17 +578,21 @@ class Player1:
             """The inner stand-in: the escapes' mins over their candidate points (with
             ``escape_points``), and, sparse, the nominal pairs as the penetrating ones only."""
             sub, P, c_i, moved_i, has_i = rows_of(idx)  # moved, has: set by on_outer for this idx
-            trans, rot, q = sub.pose(w)
-            ps = self.hand(trans, rot, q)
             Ps = self._surface(P)
+            pre = None  # the compiled backbone's semi-major axes and escape arg-mins
+            if self.sparse and self._backbone is not None:
+                f, ps, A, arg = self._backbone(w, sub.R0, sub.lower, sub.upper, Ps, moved_i)
+                pre = (A, arg)
+            else:
+                ps = self.hand(*sub.pose(w))
+                f = E.J_active(ps.contacts, ps.contact_radii, Ps) if self.sparse else None
             if not self.sparse:
                 f = E.J(ps.contacts, ps.contact_radii, Ps)
                 nominal = _collision_violation(ps, P, False, self.axis_push)
                 esc = self.escape_violation_at(ps, P, moved_i, has_i)
                 return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
-            f = E.J_active(ps.contacts, ps.contact_radii, Ps)
             if screen is not None and self.axis_push <= 0 and ps.sphere_radii.dim() == 1:
-                return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i)
+                return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i, pre)
             if screen is not None:  # the penetrating pairs among the cached candidates (exact)
                 def values(r):  # the test psi < margin, without square roots
                     return E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),
@@ -630,7 +637,8 @@ class Player1:
         return self._tables[key]
 
     def _screened_violations(self, ps: PointSet, P: Tensor, idx: Tensor, screen: PairScreen, change,
-                             moved: Optional[Tensor], has: Optional[Tensor]) -> SparseViolations:
+                             moved: Optional[Tensor], has: Optional[Tensor],
+                             pre: Optional[tuple] = None) -> SparseViolations:
         """The inner stand-in's violations from the cached screen, with one exact evaluation
         for all the pairs that carry a gradient: the candidate nominal pairs, the candidate self
         pairs and each escape's arg-min pair (over the candidate points ``moved`` (b, E, k, 3),
@@ -640,7 +648,10 @@ class Player1:
         screen's bound on a primitive's (``|dc_i| + |dc_j|`` for two spheres; ``2 |dc_k|`` plus
         the link's ``|df0| + |df1| + 2 |dA|`` for a link and a sphere), so the self pairs below
         ``3 * margin`` (plus ``SELF_SCREEN_SLACK`` for the float32 screen's rounding) are a
-        superset of the colliding ones until the row is screened again."""
+        superset of the colliding ones until the row is screened again.
+
+        ``pre``: (the links' semi-major axes A (b, L), the escapes' arg-min pairs (j, n) or None)
+        from the compiled backbone (:mod:`g4g_torch.compiled`); None: computed here."""
         h = self.hand
         B, N = P.shape[:2]
         sp, ep = h.sphere_pairs, h.ellipsoid_sphere_pairs
@@ -659,10 +670,13 @@ class Player1:
         rows, cols = screen.pairs(idx, key, change, values)
         prim, point, offset = self._pair_table(N, ps.sphere_radii)
         b, j, n = rows, prim[cols], point[cols]
-        A = E.ellipsoid_semi_major(ps.foci, ps.ellipsoid_radii)  # (b, L), once for both uses
+        A = E.ellipsoid_semi_major(ps.foci, ps.ellipsoid_radii) if pre is None else pre[0]  # (b, L), once
         sources = [P, ps.spheres]
         if moved is not None:
-            be, je, ne = self._escape_argmin(ps, moved, None, A)
+            if pre is None:
+                be, je, ne = self._escape_argmin(ps, moved, None, A)
+            else:
+                (je, ne), be = pre[1], _escape_index(B, moved.shape[1], moved.shape[2], moved.device)[0]
             sources.append(moved.reshape(B, -1, 3))
             b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + h.K) + ne])
         Q = torch.cat(sources, 1)  # (b, M, 3): every point a pair can use

@@ -134,6 +134,10 @@ class GraspSolverCfg:
     #: (:func:`g4g_torch.runtime.tune_malloc`) when the solver is built: freed tensors are reused
     #: instead of page-faulted in again. Measured (g4g bench, barrett, batch 32, cube_small, one
     #: worker): 0.759 -> 0.731 s per grasp (README, "Measured: speed"). False: leave it as it is
+    compile: bool = False  #: Player 1's inner evaluations run the posed hand and J as one
+    #: torch.compile graph (:mod:`g4g_torch.compiled`; the first solve compiles, eager where
+    #: compiling fails). Measured (g4g bench, batch 128): ShadowHand 13 to 18 % less time per
+    #: grasp, the games' median escape within noise of the default's (README, "Measured: speed")
 
     def __post_init__(self):
         if self.method not in ("game", "player1"):
@@ -245,7 +249,7 @@ class GraspSolver:
                                rescue_scale=self.cfg.p1_rescue_scale,
                                rescue_predict=self.cfg.p1_rescue_predict, stiff_start=self.cfg.p1_stiff_start,
                                contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin,
-                               escape_leading=self.cfg.p1_escape_leading)
+                               escape_leading=self.cfg.p1_escape_leading, compile=self.cfg.compile)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
                                contact_tol=self.cfg.contact_tol, confirm_starts=self.cfg.p2_confirm_starts,
                                confirm_below=self.cfg.ibr_eps, screen_margin=self.cfg.screen_margin)
