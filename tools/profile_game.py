@@ -46,7 +46,8 @@ def main(argv=None) -> int:
         return 2
     solver = GraspSolver(args.robot, cfg)
     obj = load_object(args.object)
-    solver.solve(obj, num_grasps=1, seed=999)  # warm-up: one-off import and allocation costs
+    solver.solve(obj, num_grasps=2, seed=999)  # warm-up: one-off import, allocation and compile costs
+    # (2 grasps: torch.compile traces batch size 1 on its own)
     spent = {"Player1": 0.0, "Player2": 0.0}
     playing = [None]  # the player whose solve is running
     main_done = [False]  # Player 1's solve with its own settings has ended: a later one is a rescue
