@@ -11,8 +11,8 @@ sparse pairs) stays eager: its shapes depend on the data, and the screen's dense
 ran slower compiled than eager (README, "Measured: speed").
 
 A graph whose compiling fails (for example without a C++ compiler) runs eager, after one
-warning. The first calls compile (about half a minute per hand; torch caches the kernels on disk
-for later processes), so this pays off only for long runs (benchmarks, data generation).
+warning. The first calls compile (measured: up to about 25 s per hand; torch caches the kernels
+on disk for later processes), so this pays off only for long runs (benchmarks, data generation).
 """
 from __future__ import annotations
 

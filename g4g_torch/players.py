@@ -188,8 +188,9 @@ class Player1:
         if not fr or any(not (0.0 < f <= 1.0) for f in fr):
             raise ValueError(f"escape_fractions must be numbers in (0, 1], got {escape_fractions!r}")
         self.hand, self.settings = hand, settings
-        self._backbone = CompiledBackbone(hand) if compile else None  #: the inner solves' posed
-        #: hand and J as one torch.compile graph (:mod:`g4g_torch.compiled`); None: eager
+        self._backbone = CompiledBackbone(hand) if compile else None  #: the screened inner solves'
+        #: posed hand, J, links' axes and escape arg-mins as one torch.compile graph
+        #: (:mod:`g4g_torch.compiled`); None: eager
         self._tables = {}  # (N, dtype, device) -> the pair columns' table (:meth:`_pair_table`)
         self.escape_min, self.smooth_tau = escape_min, smooth_tau
         self.escape_fractions = fr
@@ -571,6 +572,9 @@ class Player1:
             screen = PairScreen(B, self.screen_margin)
             change = primitive_change(self.hand.K)
 
+        # the default path: the cached screen's pairs and the escapes' arg-mins in one evaluation
+        screened = (self.sparse and screen is not None and self.axis_push <= 0
+                    and self.hand.sphere_radii.dim() == 1)
         rows_of = _SubsetCache(lambda idx: (state.subset(idx), points[idx], centre[idx],
                                             moved[idx] if restrict else None, has[idx] if restrict else None))
 
@@ -579,20 +583,19 @@ class Player1:
             ``escape_points``), and, sparse, the nominal pairs as the penetrating ones only."""
             sub, P, c_i, moved_i, has_i = rows_of(idx)  # moved, has: set by on_outer for this idx
             Ps = self._surface(P)
-            pre = None  # the compiled backbone's semi-major axes and escape arg-mins
-            if self.sparse and self._backbone is not None:
+            if screened and self._backbone is not None:  # the posed hand, J, A and arg-mins compiled
                 f, ps, A, arg = self._backbone(w, sub.R0, sub.lower, sub.upper, Ps, moved_i)
-                pre = (A, arg)
-            else:
-                ps = self.hand(*sub.pose(w))
-                f = E.J_active(ps.contacts, ps.contact_radii, Ps) if self.sparse else None
+                return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i, (A, arg))
+            trans, rot, q = sub.pose(w)
+            ps = self.hand(trans, rot, q)
             if not self.sparse:
                 f = E.J(ps.contacts, ps.contact_radii, Ps)
                 nominal = _collision_violation(ps, P, False, self.axis_push)
                 esc = self.escape_violation_at(ps, P, moved_i, has_i)
                 return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
-            if screen is not None and self.axis_push <= 0 and ps.sphere_radii.dim() == 1:
-                return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i, pre)
+            f = E.J_active(ps.contacts, ps.contact_radii, Ps)
+            if screened:
+                return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i)
             if screen is not None:  # the penetrating pairs among the cached candidates (exact)
                 def values(r):  # the test psi < margin, without square roots
                     return E.psi_below(ps.spheres[r].detach(), ps.sphere_radii, ps.foci[r].detach(),

@@ -32,13 +32,14 @@ def _run(fn, scene, rows, moved=False):
 
 def test_compiled_backbone_equals_eager_in_value_and_gradient(scene):
     """The compiled graph computes the eager functions' values, gradients and arg-mins (float64;
-    batch size 3 with escapes, and 1 without: torch.compile traces size 1 on its own).
-    Where this machine cannot compile, the fallback is the eager path, which this also checks."""
+    batch size 3 with escapes, and 1 without: torch.compile traces size 1 on its own)."""
     comp = Compiled(backbone, "barrett's posed hand")
     for rows, moved in ((torch.arange(3), True), (torch.tensor([1]), False)):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             c_vals, c_grad = _run(comp, scene, rows, moved)
+        if comp.failed:  # then the fallback ran, and this would compare eager with eager
+            pytest.skip(f"torch.compile does not work on this machine: {comp.failed.splitlines()[0][:200]}")
         e_vals, e_grad = _run(backbone, scene, rows, moved)
         assert len(c_vals) == len(e_vals) == (7 if moved else 5)
         for c, e in zip(c_vals, e_vals):

@@ -16,14 +16,7 @@ import sys
 import time
 import warnings
 
-
-def _time(fn, repeats: int) -> float:
-    for _ in range(3):
-        fn()
-    t0 = time.perf_counter()
-    for _ in range(repeats):
-        fn()
-    return (time.perf_counter() - t0) / repeats
+from _timing import mean_seconds, parse_batches
 
 
 def main(argv=None) -> int:
@@ -44,13 +37,10 @@ def main(argv=None) -> int:
     if args.robot not in list_robots():
         print(f"bench_compiled: unknown robot {args.robot!r}; shipped: {list_robots()}", file=sys.stderr)
         return 2
-    try:
-        batches = [int(b) for b in args.batches.split(",") if b]
-    except ValueError:
-        print(f"bench_compiled: --batches must be integers, got {args.batches!r}", file=sys.stderr)
-        return 2
-    if not batches or min(batches) < 1 or args.repeats < 1 or args.escapes < 0:
-        print("bench_compiled: --batches and --repeats must be >= 1, --escapes >= 0", file=sys.stderr)
+    batches = parse_batches(args.batches)
+    if batches is None or args.repeats < 1 or args.escapes < 0:
+        print(f"bench_compiled: --batches must be integers >= 1 and --repeats >= 1, --escapes >= 0, got --batches "
+              f"{args.batches!r} --repeats {args.repeats}", file=sys.stderr)
         return 2
     torch.set_num_threads(1)
     solver = GraspSolver(args.robot, GraspSolverCfg())
@@ -81,8 +71,8 @@ def main(argv=None) -> int:
             step(comp)()
             compile_s = time.perf_counter() - t0
             row = {"robot": hand.name, "batch": b, "escapes": args.escapes, "compile_s": compile_s,
-                   "eager_ms": 1e3 * _time(step(backbone), args.repeats),
-                   "compiled_ms": 1e3 * _time(step(comp), args.repeats), "compile_failed": comp.failed}
+                   "eager_ms": 1e3 * mean_seconds(step(backbone), args.repeats),
+                   "compiled_ms": 1e3 * mean_seconds(step(comp), args.repeats), "compile_failed": comp.failed}
         rows.append(row)
         if not args.json:
             print(f"{hand.name:8s} batch {b:4d}: eager {row['eager_ms']:.2f} ms, compiled {row['compiled_ms']:.2f} ms "

@@ -9,16 +9,8 @@ without a graph, and forward plus backward, per hand and batch size, in one torc
 import argparse
 import json
 import sys
-import time
 
-
-def _time(fn, repeats: int) -> float:
-    for _ in range(3):
-        fn()
-    t0 = time.perf_counter()
-    for _ in range(repeats):
-        fn()
-    return (time.perf_counter() - t0) / repeats
+from _timing import mean_seconds, parse_batches
 
 
 def main(argv=None) -> int:
@@ -38,13 +30,10 @@ def main(argv=None) -> int:
     if unknown:
         print(f"bench_fk: unknown robot(s) {unknown}; shipped: {list_robots()}", file=sys.stderr)
         return 2
-    try:
-        batches = [int(b) for b in args.batches.split(",") if b]
-    except ValueError:
-        print(f"bench_fk: --batches must be integers, got {args.batches!r}", file=sys.stderr)
-        return 2
-    if not batches or min(batches) < 1 or args.repeats < 1:
-        print("bench_fk: --batches and --repeats must be >= 1", file=sys.stderr)
+    batches = parse_batches(args.batches)
+    if batches is None or args.repeats < 1:
+        print(f"bench_fk: --batches must be integers >= 1 and --repeats >= 1, got --batches "
+              f"{args.batches!r} --repeats {args.repeats}", file=sys.stderr)
         return 2
     torch.set_num_threads(1)
     rows = []
@@ -67,8 +56,8 @@ def main(argv=None) -> int:
                     ps = hand(*x)
                     (ps.spheres.sum() + ps.foci.sum() + ps.contacts.sum()).backward()
 
-                row[f"{fk}_forward_ms"] = 1e3 * _time(fwd, args.repeats)
-                row[f"{fk}_forward_backward_ms"] = 1e3 * _time(fwd_bwd, args.repeats)
+                row[f"{fk}_forward_ms"] = 1e3 * mean_seconds(fwd, args.repeats)
+                row[f"{fk}_forward_backward_ms"] = 1e3 * mean_seconds(fwd_bwd, args.repeats)
             rows.append(row)
             if not args.json:
                 print(f"{name:8s} batch {B:4d}: forward pk {row['pk_forward_ms']:.2f} ms, fused "
