@@ -37,6 +37,7 @@ def test_profile_game_tool():
     assert r.returncode == 0, r.stderr
     assert "Player 1" in r.stdout and "autograd backward" in r.stdout
     assert "inner solves with > 50 % of the batch running" in r.stdout and "rescues" in r.stdout
+    assert "Player 1's first solves: 1 sample-solves" in r.stdout and "by outer steps" in r.stdout
     bad = subprocess.run([sys.executable, str(REPO / "tools" / "profile_game.py"), "--solver", "no_such_field=1"],
                          capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "no_such_field" in bad.stderr

@@ -1,6 +1,7 @@
 #!/usr/bin/env python
 """Where does a game's time go? Times Player 1 and Player 2, splits the L-BFGS inner solves by
-the share of the batch still running in them, and prints the top functions.
+the share of the batch still running in them, counts how Player 1's solves end (outer steps
+taken, answers left inside the object), and prints the top functions.
 
     python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float64]
         [--solver KEY=VALUE ...]   (GraspSolverCfg fields, JSON values, as g4g grasp --solver)
@@ -68,17 +69,24 @@ def main(argv=None) -> int:
     timed(players.Player1, "Player1")
     timed(players.Player2, "Player2")
     rescues = []  # (rows, seconds) of Player 1's rescue solves
+    ends = {"first": [], "rescue": []}  # per sample-solve of Player 1: (outer steps, ended inside)
     p1_solve = players.Player1._solve
 
     def tagged_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k):
         rescue = main_done[0]
         t0 = time.perf_counter()
+        res = None
         try:
-            return p1_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k)
+            res = p1_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k)
+            return res
         finally:
             main_done[0] = main_done[0] or settings is self.settings
             if rescue:
                 rescues.append((omega0.shape[0], time.perf_counter() - t0))
+            if res is not None:  # how each sample's solve ended (after the rescue's timing; a
+                # dense penetration test per solve, inside Player 1's share)
+                inside = self.penetration(state, res.omega, points) > self.rescue_tol
+                ends["rescue" if rescue else "first"].extend(zip(res.outer_steps.tolist(), inside.tolist()))
     players.Player1._solve = tagged_solve
     inner = []  # (player, rows, evaluations, seconds) per L-BFGS inner solve
     step = torch.optim.LBFGS.step
@@ -117,6 +125,15 @@ def main(argv=None) -> int:
               f"({sec / total:.0%}), {1e3 * sec / max(ev, 1):.2f} ms per evaluation")
     print(f"Player 1's rescues: {len(rescues)} solves of {sum(r for r, _ in rescues)} samples in all, "
           f"{sum(t for _, t in rescues):.2f} s ({sum(t for _, t in rescues) / total:.0%})")
+    for kind, rows in ends.items():  # where Player 1's answers end, and how many outer steps they took
+        if rows:
+            hist = {}
+            for steps, inside in rows:
+                hist.setdefault(steps, [0, 0])[0] += 1
+                hist[steps][1] += inside
+            print(f"Player 1's {kind} solves: {len(rows)} sample-solves, {sum(i for _, i in rows)} ended more than "
+                  f"{solver.player1.rescue_tol * 1e3:g} mm inside the object; by outer steps (solves, inside): "
+                  + ", ".join(f"{st}: {n}/{i}" for st, (n, i) in sorted(hist.items())))
     out = io.StringIO()
     pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(args.top)
     print(out.getvalue().split("\n", 4)[-1], file=sys.stderr)
