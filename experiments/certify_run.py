@@ -30,7 +30,7 @@ def main(argv=None) -> int:
     import numpy as np
     import torch
 
-    from g4g_torch.io import load_scene
+    from g4g_torch.data.schema import load_scene
     from g4g_torch.solver import certify_escapes
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -3,7 +3,7 @@
 
 For every (hand, method, object) unit, synthesises ``--grasps`` grasps from random
 ``--points``-point clouds (the same clouds and starts for both methods: the seed of chunk c of
-object o depends on (--seed, o, c) only), runs the disturbance test of :mod:`g4g_torch.sim`
+object o depends on (--seed, o, c) only), runs the disturbance test of :mod:`g4g_torch.sim.evaluate`
 under both protocols ('dro': D(R,O)'s, friction 3, 0.5 x mass, end displacement <= 2 cm;
 'strict': friction 0.3, 2 x mass, displacement <= 2 cm and rotation <= 15 deg at every step,
 penetration <= 5 mm) and writes one CSV part per unit. From the parts it builds:
@@ -190,7 +190,7 @@ def resolve_objects(objects: str, split: str = "all"):
         return out
     if split != "all":
         raise SystemExit(f"--split {split}: needs a CMapDataset folder with split.csv")
-    from g4g_torch.generate import resolve_objects as _resolve
+    from g4g_torch.data.generate import resolve_objects as _resolve
 
     try:
         specs, _ = _resolve(objects)
@@ -246,7 +246,7 @@ def _object(oid, source, scale):
 
 def solve_unit(u: dict):
     """Solve one (hand, method, object) unit in chunks; returns (solver, obj, [(chunk, seed, result, file)])."""
-    from g4g_torch.io import save_grasps
+    from g4g_torch.data.schema import save_grasps
 
     solver = _solver(u["hand"], u["method"], u["solver"])
     obj = _object(u["object"], u["source"], u["scale"])
@@ -268,7 +268,7 @@ def run_unit(u: dict) -> dict:
     """Solve, simulate under both protocols and write the unit's part. Returns a summary."""
     import torch
 
-    from g4g_torch.sim import SimConfig, evaluate
+    from g4g_torch.sim.evaluate import SimConfig, evaluate
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()
@@ -605,7 +605,7 @@ def plots(out: Path, rows, per_obj, hands, methods, summary, status_rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from g4g_torch.render import save_figure_atomic
+    from g4g_torch.viz.render import save_figure_atomic
 
     n_desc = f"{summary['objects']} objects x {summary['grasps_per_object']} grasps"
     # (a) distribution of per-object success rates
@@ -813,7 +813,7 @@ def setup(args, extra_cfg=None):
         solver_kw = {**solver_kw, **QUICK_SOLVER}
     batch = max(1, min(batch, grasps))
     sim_kw = parse_kv(args.sim)
-    from g4g_torch.sim import SimConfig
+    from g4g_torch.sim.evaluate import SimConfig
     from g4g_torch.solver import GraspSolverCfg
 
     try:

@@ -42,7 +42,7 @@ def _fl(text):
 
 def _grasps_from(u):
     """qpos (N, 7+M) and statuses from a compare run's grasp files, or None where absent."""
-    from g4g_torch.io import load_grasps
+    from g4g_torch.data.schema import load_grasps
 
     src = u.get("grasps_from")
     if not src:
@@ -65,9 +65,9 @@ def _grasps_from(u):
 def run_sweep_unit(u: dict) -> dict:
     import torch
 
-    from g4g_torch.config import load_hand_config
-    from g4g_torch.robots_registry import resolve_robot_config
-    from g4g_torch.sim import SimConfig, evaluate
+    from g4g_torch.hand.config import load_hand_config
+    from g4g_torch.hand.registry import resolve_robot_config
+    from g4g_torch.sim.evaluate import SimConfig, evaluate
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()
@@ -143,7 +143,7 @@ def build_sweep_report(out: Path, hands, methods, objects, meta, log=print):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from g4g_torch.render import save_figure_atomic
+    from g4g_torch.viz.render import save_figure_atomic
 
     for sweep, xlabel in (("force", "disturbance force (x object mass, N)"), ("friction", "sliding friction")):
         fig, ax = plt.subplots(figsize=(5, 3.6))

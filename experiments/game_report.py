@@ -17,7 +17,6 @@ import csv
 import json
 import os
 import sys
-import time
 from collections import Counter, defaultdict
 from pathlib import Path
 

@@ -21,9 +21,9 @@ import torch
 
 def main(argv=None) -> int:
     from g4g_torch.objects import ObjectModel
-    from g4g_torch.players import Player2
-    from g4g_torch.render import save_figure_atomic
-    from g4g_torch.se3 import quaternion_to_matrix
+    from g4g_torch.game.players import Player2
+    from g4g_torch.viz.render import save_figure_atomic
+    from g4g_torch.util.se3 import quaternion_to_matrix
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

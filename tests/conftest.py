@@ -38,7 +38,7 @@ def reference_dir():
 
 @pytest.fixture(scope="session")
 def shipped_robots():
-    from g4g_torch.robots_registry import list_robots
+    from g4g_torch.hand.registry import list_robots
 
     return list_robots()
 

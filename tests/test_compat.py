@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import g4g_torch  # noqa: F401  (applies the shim)
-from g4g_torch import compat
+from g4g_torch.hand import compat
 
 XML = """
 <mujoco>

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from g4g_torch.config import ConfigError, load_hand_config
+from g4g_torch.hand.config import ConfigError, load_hand_config
 
 DATA = Path(__file__).parent / "data"
 

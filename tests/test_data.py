@@ -6,8 +6,8 @@ import pytest
 import torch
 from torch.utils.data import DataLoader
 
-from g4g_torch.data import STATUS_CODES, GraspDataset
-from g4g_torch.generate import GenerateConfig, chunk_files, generate, read_chunk
+from g4g_torch.data.dataset import STATUS_CODES, GraspDataset
+from g4g_torch.data.generate import GenerateConfig, chunk_files, generate, read_chunk
 from g4g_torch.objects import load_object
 from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
@@ -101,9 +101,9 @@ def test_empty_folder_is_a_clear_error(tmp_path):
 
 def test_simulation_labels(tmp_path):
     try:
-        import g4g_torch.sim  # noqa: F401
+        import g4g_torch.sim.evaluate  # noqa: F401
     except ImportError:
-        pytest.skip("g4g_torch.sim absent: no simulation labels")
+        pytest.skip("g4g_torch.sim.evaluate absent: no simulation labels")
     generate(cfg(objects="cube_small", grasps_per_object=2, label_sim=True), tmp_path / "sim", progress=False)
     ds = GraspDataset(tmp_path / "sim")
     d = read_chunk(chunk_files(tmp_path / "sim")[0])

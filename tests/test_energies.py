@@ -1,12 +1,12 @@
-"""Tests for g4g_torch.energies (CPU, float64 unless stated)."""
+"""Tests for g4g_torch.game.energies (CPU, float64 unless stated)."""
 import math
 
 import pytest
 import torch
 from torch.autograd import gradcheck
 
-from g4g_torch import energies as E
-from g4g_torch.se3 import se3_exp, transform_points
+from g4g_torch.game import energies as E
+from g4g_torch.util.se3 import se3_exp, transform_points
 
 DT = torch.float64
 

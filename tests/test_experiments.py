@@ -105,7 +105,7 @@ def test_compare_quick_outputs(compare_run):
     st = read_csv(out / "by_status.csv")
     assert sum(int(r["n"]) for r in st if r["method"] == "game") == 4
     # the grasp files named in the rows exist and hold the rows' grasps
-    from g4g_torch.io import load_grasps
+    from g4g_torch.data.schema import load_grasps
 
     r0 = rows[0]
     g = load_grasps(out / r0["grasp_file"])
@@ -174,7 +174,7 @@ def test_certify_run_joins_the_certificate_with_the_simulation(compare_run, tmp_
 
     import torch
 
-    from g4g_torch.io import load_scene
+    from g4g_torch.data.schema import load_scene
     from g4g_torch.solver import certify_escapes
 
     _, cmp_out = compare_run

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import torch
 
-from g4g_torch.checks import fk_error
-from g4g_torch.fk import FusedFK
-from g4g_torch.hand import HandModel
-from g4g_torch.kinematics import build_kinematic_tree
-from g4g_torch.robots_registry import list_robots
+from g4g_torch.hand.checks import fk_error
+from g4g_torch.hand.fk import FusedFK
+from g4g_torch.hand.model import HandModel
+from g4g_torch.hand.kinematics import build_kinematic_tree
+from g4g_torch.hand.registry import list_robots
 
 HERE = Path(__file__).parent
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from g4g_torch.generate import (FORMAT, TIMING_KEYS, GenerateConfig, ResumeError, chunk_files, chunk_seed, generate,
+from g4g_torch.data.generate import (FORMAT, TIMING_KEYS, GenerateConfig, ResumeError, chunk_files, chunk_seed, generate,
                                 read_chunk, resolve_objects, shard_units, work_units)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -81,7 +81,7 @@ def test_run_writes_self_describing_chunks(base_run):
     assert np.isfinite(d["J"]).all() and float(d["solve_seconds"]) > 0
     assert str(d["config_hash"]) == res.config_hash and str(d["version"])
     assert not bool(d["sim_labelled"]) and "sim_success" not in d
-    if not bool(d["controls"]):  # no g4g_torch.sim: marked missing, never faked
+    if not bool(d["controls"]):  # no g4g_torch.sim.evaluate: marked missing, never faked
         assert np.isnan(d["pregrasp_qpos"]).all() and np.isnan(d["squeeze_qpos"]).all()
     else:
         assert np.isfinite(d["pregrasp_qpos"]).all() and d["squeeze_qpos"].shape == (1, 7 + M)
@@ -149,7 +149,7 @@ def test_existing_run_without_resume_and_other_config_refuse(base_run):
 
 
 def test_cli_resume_with_other_config_is_a_clear_error(base_run):
-    from g4g_torch.cli import main
+    from g4g_torch.cli.main import main
 
     out, _ = base_run
     rc = main(["generate", "--robot", "barrett", "--objects", OBJECTS, "--grasps-per-object", "3", "--out",
@@ -194,9 +194,9 @@ def test_bad_input_is_a_clear_error(tmp_path):
 
 def test_label_sim(tmp_path):
     try:
-        import g4g_torch.sim  # noqa: F401
+        import g4g_torch.sim.evaluate  # noqa: F401
     except ImportError:
-        with pytest.raises(ValueError, match="simulation labels need g4g_torch.sim"):
+        with pytest.raises(ValueError, match="simulation labels need g4g_torch.sim.evaluate"):
             run(tmp_path / "o", cfg(label_sim=True))
         assert not (tmp_path / "o").exists()
         return
@@ -281,7 +281,7 @@ def test_cmap_folder_and_list(reference_dir, tmp_path):
 def test_certificate_label(base_run, tmp_path):
     """certify_starts > 0 labels every grasp with the certificate's escape; runs without it keep
     their config (and hash), and the dataset reads the label (NaN where a run did not certify)."""
-    from g4g_torch.data import GraspDataset
+    from g4g_torch.data.dataset import GraspDataset
 
     out = tmp_path / "cert"
     run(out, cfg(objects="cube_small", grasps_per_object=2, certify_starts=4, certify_contact_tol=0.003))

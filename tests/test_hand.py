@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import torch
 
-from g4g_torch.hand import HandModel
-from g4g_torch.robots_registry import list_robots
+from g4g_torch.hand.model import HandModel
+from g4g_torch.hand.registry import list_robots
 
 HERE = Path(__file__).parent
 EXPECTED_DOF = {"barrett": 8, "allegro": 16, "shadow": 24, "leap": 16}
@@ -139,7 +139,7 @@ def test_palm_pose():
 
 
 def test_grasp_energy_is_a_differentiable_loss():
-    from g4g_torch.losses import GraspEnergy
+    from g4g_torch.game.losses import GraspEnergy
 
     hand = toy()
     loss = GraspEnergy(hand)
@@ -159,7 +159,7 @@ def test_palm_touch_point_reaches_3mm_beyond_the_palm(name):
     """Every shipped hand has a touch point on its palm frame whose contact radius r' reaches
     2 to 4 mm beyond the palm's own primitives along the approach axis: J can then be met
     without penetrating (a touch point buried in the palm would demand penetration)."""
-    from g4g_torch import energies as E
+    from g4g_torch.game import energies as E
 
     hand = HandModel.from_name(name, dtype=torch.float64)
     pal = hand.config.palm

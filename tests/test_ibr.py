@@ -4,7 +4,7 @@ from types import SimpleNamespace
 import pytest
 import torch
 
-from g4g_torch.ibr import STATUS_NAMES, IBRSettings, ibr
+from g4g_torch.game.ibr import STATUS_NAMES, IBRSettings, ibr
 from g4g_torch.objects import ObjectModel
 from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
@@ -155,7 +155,7 @@ def test_game_result_fields(cube):
 
 
 def test_grasp_file_rebuilds_the_scene(cube, tmp_path):
-    from g4g_torch.io import load_scene, save_grasps
+    from g4g_torch.data.schema import load_scene, save_grasps
 
     s = GraspSolver("barrett", GraspSolverCfg(method="player1", **SMALL))
     r = s.solve(cube, num_grasps=2, seed=7)
@@ -167,7 +167,7 @@ def test_grasp_file_rebuilds_the_scene(cube, tmp_path):
 
 
 def test_initial_poses_start_free_of_the_object():
-    from g4g_torch import energies as E
+    from g4g_torch.game import energies as E
 
     # without the back-off, all of these shadow starts begin inside the cube (thumb opposed in
     # front of the palm)
@@ -185,8 +185,8 @@ def test_interior_points_enter_the_cloud_but_not_J(cube, tmp_path):
     """With ``interior_points`` the clouds carry points inside the object after the surface ones:
     the grasp file redraws them exactly, and J (which must see the surface only) is unchanged
     by them."""
-    from g4g_torch import energies as E
-    from g4g_torch.io import load_scene, save_grasps
+    from g4g_torch.game import energies as E
+    from g4g_torch.data.schema import load_scene, save_grasps
 
     cfg = GraspSolverCfg(method="player1", interior_points=16, **SMALL)
     s = GraspSolver("barrett", cfg)
@@ -198,7 +198,7 @@ def test_interior_points_enter_the_cloud_but_not_J(cube, tmp_path):
     save_grasps(tmp_path / "g.npz", r, s.hand, cube, s.cfg)
     data, hand, obj, clouds = load_scene(tmp_path / "g.npz")
     assert torch.equal(clouds.to(r.object_points.dtype), r.object_points)
-    from g4g_torch.se3 import quaternion_to_matrix
+    from g4g_torch.util.se3 import quaternion_to_matrix
 
     dt = s.hand.dtype
     ps = s.hand(r.root_pos.to(dt), quaternion_to_matrix(r.root_quat.to(dt)), r.joint_angles.to(dt))
@@ -257,8 +257,8 @@ def test_player1_rescue_predict_solves_flagged_rows_stiff_at_once(monkeypatch):
     the same solve as the others) and rescues them, if need be, with the plain weights."""
     from dataclasses import replace
 
-    from g4g_torch import players
-    from g4g_torch.players import Player1
+    from g4g_torch.game import players
+    from g4g_torch.game.players import Player1
 
     sphere = ObjectModel.builtin("sphere")
     s = GraspSolver("allegro", GraspSolverCfg(method="game", T=2, W1=6, W2=6, p2_starts=4,
@@ -303,7 +303,7 @@ def test_player1_stiff_start_is_a_continuation(cube):
     default ones from there; with an escape to block it solves as before."""
     from dataclasses import replace
 
-    from g4g_torch.players import Player1
+    from g4g_torch.game.players import Player1
 
     base = GraspSolver("barrett", GraspSolverCfg(method="player1", **SMALL))
     p1 = base.player1
@@ -327,7 +327,7 @@ def test_player1_stiff_start_is_a_continuation(cube):
 def test_escape_leading_gets_the_clouds_normals(cube, monkeypatch):
     """With p1_escape_leading the game hands Player 1 the clouds' outward normals (the same draws
     as without); the result is deterministic."""
-    from g4g_torch import players
+    from g4g_torch.game import players
 
     s = GraspSolver("barrett", GraspSolverCfg(p1_escape_leading=True, **SMALL))
     base = s.prepare(cube, 2, seed=3)
@@ -364,7 +364,7 @@ def test_solver_switches_must_be_booleans(key):
 def test_float32_game_runs_in_float32_and_is_deterministic(cube):
     """dtype='float32': the hand and the clouds are float32, the same seed gives the same grasps,
     the answers are penetration-free to float32 precision, and a float64 certificate attacks them."""
-    from g4g_torch.hand import HandModel
+    from g4g_torch.hand.model import HandModel
     from g4g_torch.solver import certify
 
     s = GraspSolver("barrett", GraspSolverCfg(dtype="float32", **SMALL))
@@ -384,7 +384,7 @@ def test_float32_game_runs_in_float32_and_is_deterministic(cube):
 
 
 def test_cosine_of_zero_twists_is_zero_in_float32():
-    from g4g_torch.ibr import _cos
+    from g4g_torch.game.ibr import _cos
 
     z = torch.zeros(2, 6)
     assert torch.equal(_cos(z, z), torch.zeros(2))
@@ -392,7 +392,7 @@ def test_cosine_of_zero_twists_is_zero_in_float32():
 
 def test_solver_leaves_the_callers_hand_as_it_was():
     """GraspSolver moves a copy of a hand of another dtype (nn.Module.to would work in place)."""
-    from g4g_torch.hand import HandModel
+    from g4g_torch.hand.model import HandModel
 
     h = HandModel("barrett", dtype=torch.float64)
     s = GraspSolver(h, GraspSolverCfg(dtype="float32"))
@@ -407,7 +407,7 @@ def test_hand_config_caps_player1_inner_iterations():
     is not changed."""
     import dataclasses
 
-    from g4g_torch.hand import HandModel
+    from g4g_torch.hand.model import HandModel
 
     cfg = GraspSolverCfg()
     assert GraspSolver("allegro", cfg).player1.settings.inner_iters == 20

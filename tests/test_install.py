@@ -21,8 +21,8 @@ def test_plain_install_finds_robots(tmp_path):
                         "--no-index", "--quiet", "--target", str(target), str(src)],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
-    code = ("import g4g_torch, pathlib; from g4g_torch.robots_registry import list_robots, robots_dir;"
-            "from g4g_torch.hand import HandModel;"
+    code = ("import g4g_torch, pathlib; from g4g_torch.hand.registry import list_robots, robots_dir;"
+            "from g4g_torch.hand.model import HandModel;"
             "assert 'site' in pathlib.Path(g4g_torch.__file__).parts, g4g_torch.__file__;"
             "names = list_robots(); print(names);"
             "[HandModel.from_name(n) for n in names]")

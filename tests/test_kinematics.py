@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from g4g_torch.checks import fk_error
-from g4g_torch.hand import HandModel
-from g4g_torch.kinematics import ModelError, build_kinematic_tree, load_mj_model
-from g4g_torch.robots_registry import list_robots
+from g4g_torch.hand.checks import fk_error
+from g4g_torch.hand.model import HandModel
+from g4g_torch.hand.kinematics import ModelError, build_kinematic_tree, load_mj_model
+from g4g_torch.hand.registry import list_robots
 
 HERE = Path(__file__).parent
 REF_CONFIGS = sorted((HERE / "configs").glob("ref_*.yaml"))
@@ -73,7 +73,7 @@ def test_pk_own_mjcf_parser_misplaces_hinges_with_pos():
     """Why kinematics are built from the compiled model: pk's parser gets this case wrong."""
     import pytorch_kinematics as pk
 
-    import g4g_torch  # noqa: F401 (compat shim)
+    import g4g_torch.hand.kinematics  # noqa: F401 (applies the compat shim)
 
     m = mujoco.MjModel.from_xml_string(HINGE_POS_XML)
     chain = pk.build_chain_from_mjcf(HINGE_POS_XML, body="base").to(dtype=torch.float64)

@@ -484,7 +484,7 @@ def test_interior_points_lie_inside_and_make_the_object_solid():
     interior points: a surface cloud has no inside, the interior shells give it one."""
     from scipy.spatial import cKDTree
 
-    from g4g_torch import energies as E
+    from g4g_torch.game import energies as E
 
     obj = ObjectModel.builtin("cylinder_can")
     inner = obj.interior_points().double()

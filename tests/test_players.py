@@ -4,10 +4,10 @@ from dataclasses import replace
 import pytest
 import torch
 
-from g4g_torch import energies as E
-from g4g_torch.al import ALSettings, SparseViolations, augmented_lagrangian
-from g4g_torch.hand import HandModel, PointSet
-from g4g_torch.players import Player1, Player2, RobotState, move_object
+from g4g_torch.game import energies as E
+from g4g_torch.game.al import ALSettings, SparseViolations, augmented_lagrangian
+from g4g_torch.hand.model import HandModel, PointSet
+from g4g_torch.game.players import Player1, Player2, RobotState, move_object
 
 DT = torch.float64
 H = 0.02  # cube half-size (m)

@@ -3,7 +3,7 @@ import sys
 
 import pytest
 
-from g4g_torch import runtime
+from g4g_torch.util import runtime
 from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
 glibc = sys.platform.startswith("linux") and platform.libc_ver()[0] == "glibc"

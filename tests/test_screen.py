@@ -2,8 +2,8 @@
 import pytest
 import torch
 
-from g4g_torch import energies as E
-from g4g_torch.screen import PairScreen, point_change, primitive_change, rigid_change, rigid_state
+from g4g_torch.game import energies as E
+from g4g_torch.game.screen import PairScreen, point_change, primitive_change, rigid_change, rigid_state
 
 DT = torch.float64
 
@@ -92,8 +92,8 @@ def test_point_change_bounds_the_change_of_every_value():
 
 def test_rigid_change_bounds_the_point_change():
     """Player 2 screens from its twist alone: 2 (|dR|_F rho + |dt|) bounds 2 max |dp|."""
-    from g4g_torch.players import move_object
-    from g4g_torch.se3 import se3_exp
+    from g4g_torch.game.players import move_object
+    from g4g_torch.util.se3 import se3_exp
 
     g, c, f, pts, sr, er = scene(seed=4)
     centre = torch.randn(pts.shape[0], 3, generator=g, dtype=DT) * 0.01
@@ -158,7 +158,7 @@ def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
 
 def _lrho(f, g):
     """sum f + 1/2 |g|^2 (mu = 0, rho = 1) for dense g (b, P) or SparseViolations."""
-    from g4g_torch.al import SparseViolations
+    from g4g_torch.game.al import SparseViolations
     if isinstance(g, SparseViolations):
         return f.sum() + 0.5 * (g.values ** 2).sum() + 0.5 * (g.tail ** 2).sum()
     return f.sum() + 0.5 * (g ** 2).sum()
@@ -178,7 +178,7 @@ def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player,
     # against its dense terms at the states of a random walk with jumps: the same L_rho and
     # gradient at every step. (Player 1's escape is unrestricted here: restricted to candidate
     # points it is conservative, not equal, tested in test_players.)
-    import g4g_torch.players as P
+    import g4g_torch.game.players as P
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
@@ -218,7 +218,7 @@ def test_player1_stand_in_holds_the_colliding_self_pairs_along_a_walk(monkeypatc
     # close onto each other in small steps (with noise), Player 1's inner stand-in has the dense
     # terms' L_rho and gradient at every step, with self-collision at most of them, and the
     # cache answers some of the steps without a new screen
-    import g4g_torch.players as P
+    import g4g_torch.game.players as P
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 

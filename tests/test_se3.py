@@ -1,11 +1,11 @@
-"""Tests for g4g_torch.se3 (CPU, float64 unless stated)."""
+"""Tests for g4g_torch.util.se3 (CPU, float64 unless stated)."""
 import numpy as np
 import pytest
 import scipy.linalg
 import torch
 from scipy.spatial.transform import Rotation
 
-from g4g_torch.se3 import (
+from g4g_torch.util.se3 import (
     SMALL_ANGLE,
     euler_xyz_to_matrix,
     matrix_to_quaternion,

@@ -1,4 +1,4 @@
-"""The MuJoCo disturbance test (g4g_torch.sim): physics with known answers, the controller, the CLI."""
+"""The MuJoCo disturbance test (g4g_torch.sim.evaluate): physics with known answers, the controller, the CLI."""
 import json
 import subprocess
 import sys
@@ -8,11 +8,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from g4g_torch.config import load_hand_config
+from g4g_torch.hand.config import load_hand_config
 from g4g_torch.objects import ObjectModel
-from g4g_torch.robots_registry import resolve_robot_config
-from g4g_torch.sim import DIRECTIONS, PROTOCOLS, SimConfig, evaluate, get_scene, grasp_controls, simulate
-from g4g_torch.sim_scene import build_scene, mass_properties
+from g4g_torch.hand.registry import resolve_robot_config
+from g4g_torch.sim.evaluate import DIRECTIONS, PROTOCOLS, SimConfig, evaluate, get_scene, grasp_controls, simulate
+from g4g_torch.sim.scene import build_scene, mass_properties
 
 #: the protocol's push order, written out independently of the module
 PUSHES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)]
@@ -150,7 +150,7 @@ def test_penetration_at_the_grasp_pose(tmp_path):
     obj = ObjectModel.builtin("cube_small")
     hand = _cage_hand(tmp_path, walls=("px",), gap=0.0)
     scene = get_scene(hand, obj, SimConfig())
-    from g4g_torch.sim import penetration_depth
+    from g4g_torch.sim.evaluate import penetration_depth
 
     q = _identity_grasp(3)
     q[1, 0] = 0.003  # the +x wall, touching the cube at 0, moves 3 mm away from it
@@ -209,7 +209,7 @@ def test_controller_closes_towards_the_object(barrett):
 
 
 def _main(argv, capsys):
-    from g4g_torch.cli import main
+    from g4g_torch.cli.main import main
 
     rc = main(argv)
     out = capsys.readouterr()
@@ -218,7 +218,7 @@ def _main(argv, capsys):
 
 @pytest.fixture(scope="module")
 def grasp_file(tmp_path_factory):
-    from g4g_torch.cli import main
+    from g4g_torch.cli.main import main
 
     path = tmp_path_factory.mktemp("eval") / "F.npz"
     rc = main(["grasp", "--robot", "barrett", "--object", "cube_small", "--num", "2", "--method", "player1",
@@ -295,7 +295,7 @@ def test_workers_give_the_same_result(tmp_path):
 def test_collision_pieces_sources(tmp_path):
     """Built-ins carry their pieces; a lone non-convex mesh falls back to the hull with a warning
     (or to a decomposition made here when coacd is installed); pieces beside a mesh are used."""
-    from g4g_torch.sim_scene import SimWarning, collision_pieces
+    from g4g_torch.sim.scene import SimWarning, collision_pieces
 
     mug = ObjectModel.builtin("mug")
     pieces, src = collision_pieces(mug)

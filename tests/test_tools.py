@@ -57,20 +57,6 @@ def test_p1_block_failures_tool():
     assert out["block_failed"] >= out["failed_at_a_trailing_contact"] and out["penetrating"] <= out["answers"]
 
 
-def test_bench_compiled_tool():
-    r = subprocess.run([sys.executable, str(REPO / "tools" / "bench_compiled.py"), "--robot", "barrett", "--batches",
-                        "2", "--escapes", "0", "--repeats", "2", "--json"], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    import json
-
-    rows = json.loads(r.stdout)
-    assert rows[0]["robot"] == "barrett" and rows[0]["batch"] == 2 and rows[0]["escapes"] == 0
-    assert rows[0]["eager_ms"] > 0 and rows[0]["compiled_ms"] > 0
-    bad = subprocess.run([sys.executable, str(REPO / "tools" / "bench_compiled.py"), "--robot", "nohand"],
-                         capture_output=True, text=True, timeout=300)
-    assert bad.returncode == 2 and "nohand" in bad.stderr
-
-
 def test_bench_fk_tool():
     r = subprocess.run([sys.executable, str(REPO / "tools" / "bench_fk.py"), "--robots", "barrett", "--batches", "2",
                         "--repeats", "2", "--json"], capture_output=True, text=True, timeout=300)

@@ -16,8 +16,8 @@ from _timing import mean_seconds, parse_batches
 def main(argv=None) -> int:
     import torch
 
-    from g4g_torch.hand import HandModel
-    from g4g_torch.robots_registry import list_robots
+    from g4g_torch.hand.model import HandModel
+    from g4g_torch.hand.registry import list_robots
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--robots", default="barrett,allegro,shadow,leap")

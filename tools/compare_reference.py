@@ -19,10 +19,10 @@ import mujoco
 
 
 def main(argv=None) -> int:
-    from g4g_torch.checks import reference_errors
-    from g4g_torch.config import ConfigError
-    from g4g_torch.hand import HandModel
-    from g4g_torch.robots_registry import reference_dir, resolve_robot_config
+    from g4g_torch.hand.checks import reference_errors
+    from g4g_torch.hand.config import ConfigError
+    from g4g_torch.hand.model import HandModel
+    from g4g_torch.hand.registry import reference_dir, resolve_robot_config
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("robot", help="a shipped robot's name or a config.yaml path")

@@ -18,9 +18,9 @@ import sys
 def main(argv=None) -> int:
     import torch
 
-    from g4g_torch import energies as E
-    from g4g_torch import players
-    from g4g_torch.cli_generate import _parse_options
+    from g4g_torch.game import energies as E
+    from g4g_torch.game import players
+    from g4g_torch.cli.generate import _parse_options
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 

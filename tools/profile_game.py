@@ -17,7 +17,7 @@ import time
 def main(argv=None) -> int:
     import torch
 
-    from g4g_torch import players
+    from g4g_torch.game import players
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
@@ -32,7 +32,7 @@ def main(argv=None) -> int:
     ap.add_argument("--top", type=int, default=12)
     ap.add_argument("--solver", action="append", metavar="KEY=VALUE", help="a GraspSolverCfg field (repeatable)")
     args = ap.parse_args(argv)
-    from g4g_torch.cli_generate import _parse_options
+    from g4g_torch.cli.generate import _parse_options
 
     try:
         extra = _parse_options(args.solver, "--solver")

@@ -1,0 +1,93 @@
+"""``g4g robots``: list the shipped hands, check one, draw one."""
+from __future__ import annotations
+
+import logging
+
+from g4g_torch.cli.common import emit
+
+logger = logging.getLogger("g4g_torch")
+
+
+def _robot_summary(name: str) -> dict:
+    from g4g_torch.hand.config import load_hand_config
+    from g4g_torch.hand.registry import resolve_robot_config, robots_dir
+
+    cfg = load_hand_config(resolve_robot_config(name))
+    try:
+        source = str(cfg.model_path.relative_to(robots_dir().resolve()))
+        source = f"g4g_torch/robots/{source}"
+    except ValueError:
+        source = str(cfg.model_path)
+    return {"name": cfg.name, "dof": cfg.dof, "joint_names": cfg.joint_names, "source": source,
+            "kinematics_from": cfg.reference.model if cfg.reference else None}
+
+
+def cmd_robots(args) -> int:
+    from g4g_torch.hand.registry import list_robots
+
+    rows = [_robot_summary(n) for n in list_robots()]
+    text = "\n".join(f"{r['name']:<10} {r['dof']:>3} DoF  {r['source']}" for r in rows)
+    emit(rows, args.json, text)
+    return 0
+
+
+def cmd_robots_check(args) -> int:
+    from g4g_torch.hand.checks import robot_check
+    from g4g_torch.hand.model import HandModel
+
+    hand = HandModel(args.name)
+    logger.info("checking %s (%d DoF)", hand.name, hand.dof)
+    res = robot_check(hand, fk_samples=args.fk_samples, coverage_samples=args.coverage_samples)
+
+    def f(v, fmt):
+        return "n/a (reference model absent)" if v is None else format(v, fmt)
+
+    text = "\n".join([
+        f"robot                      {res['name']} ({res['dof']} DoF)",
+        f"fk_max_error_m             {res['fk_max_error_m']:.3g}",
+        f"reference_max_error_mm     {f(res['reference_max_error_mm'], '.4f')}",
+        f"reference_max_error_rad    {f(res['reference_max_error_rad'], '.5f')}",
+        f"coverage                   {res['coverage']:.4f} (mean {res['mean_coverage']:.4f})",
+        f"max_gap_m                  {res['max_gap_m']:.4f}",
+        f"self_collision_at_init_m   {res['self_collision_at_init_m']:.4f}",
+        f"point set                  {res['num_spheres']} spheres, {res['num_ellipsoids']} ellipsoids, "
+        f"{res['num_contacts']} contact points",
+        "result                     " + ("ok" if res["ok"] else "FAILED: " + "; ".join(res["failures"])),
+    ])
+    emit(res, args.json, text)
+    return 0 if res["ok"] else 1
+
+
+def cmd_robots_show(args) -> int:
+    from g4g_torch.hand.model import HandModel
+    from g4g_torch.viz.render import draw_hand
+
+    hand = HandModel(args.name)
+    q = None
+    if args.pose == "zero":
+        import numpy as np
+
+        q = np.clip(np.zeros(hand.dof), hand.tree.lower, hand.tree.upper)
+    draw_hand(hand, args.out, q=q)
+    logger.info("wrote %s", args.out)
+    emit({"out": str(args.out), "name": hand.name}, args.json, f"wrote {args.out}")
+    return 0
+
+
+def register(subparsers):
+    r = subparsers.add_parser("robots", help="list the shipped hands, or check / draw one")
+    r.add_argument("--json", action="store_true", help="print one JSON document")
+    r.set_defaults(func=cmd_robots)
+    rs = r.add_subparsers(dest="robots_command")
+    c = rs.add_parser("check", help="FK against MuJoCo, the reference model, and point-set coverage")
+    c.add_argument("name", help="a shipped robot's name or the path of a config.yaml")
+    c.add_argument("--fk-samples", type=int, default=1000, help="random configurations for the FK check")
+    c.add_argument("--coverage-samples", type=int, default=20000, help="surface samples per configuration")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=cmd_robots_check)
+    s = rs.add_parser("show", help="draw the hand with its point set to a PNG (headless)")
+    s.add_argument("name")
+    s.add_argument("--out", required=True, help="output PNG")
+    s.add_argument("--pose", choices=["init", "zero"], default="init")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_robots_show)

@@ -1,0 +1,158 @@
+"""GraspSolver: the two-player game (or the Player1 baseline) for B grasps of one object.
+
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    solver = GraspSolver("allegro", GraspSolverCfg(method="game"))
+    result = solver.solve(ObjectModel.builtin("mug"), num_grasps=16, seed=0)
+"""
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import replace
+from typing import Callable, Dict, Optional, Union
+
+import torch
+
+from g4g_torch.hand.model import HandModel
+from g4g_torch.game.ibr import STATUS_NAMES, IBRSettings, ibr
+from g4g_torch.game.init import InitSettings, back_off, initial_poses, rotation_window
+from g4g_torch.objects import ObjectModel
+from g4g_torch.game.players import Player1, Player2, RobotState
+from g4g_torch.util.runtime import tune_malloc
+from g4g_torch.util.se3 import matrix_to_quaternion
+from .config import GraspSolverCfg
+from .result import GraspResult
+
+__all__ = ["GraspSolver"]
+
+
+class GraspSolver:
+    """The game (or the Player1 baseline) for one hand.
+
+    Args:
+        hand: a HandModel (used as it is when its dtype and device are the config's; otherwise
+            a copy is moved to them, and the caller's hand is left as it was), or a robot name /
+            config path.
+        cfg: solver settings.
+    """
+
+    def __init__(self, hand: Union[HandModel, str], cfg: Optional[GraspSolverCfg] = None):
+        self.cfg = cfg or GraspSolverCfg()
+        if self.cfg.tune_malloc and str(self.cfg.device).startswith("cpu"):
+            tune_malloc()
+        dt = getattr(torch, self.cfg.dtype)
+        if isinstance(hand, HandModel):
+            if hand.dtype != dt or hand.device != torch.device(self.cfg.device):
+                # the caller's hand keeps its dtype and device (nn.Module.to works in place)
+                hand = copy.deepcopy(hand).to(device=self.cfg.device, dtype=dt)
+        else:
+            hand = HandModel(hand, device=self.cfg.device, dtype=dt)
+        if hand.config.palm is None:
+            raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
+        self.hand = hand
+        cap = hand.config.solver.get("p1_inner_iters")
+        if self.cfg.p1_inner_iters is None and cap is not None:  # the hand's default (a copy of cfg)
+            self.cfg = replace(self.cfg, p1_inner_iters=min(int(cap), int(self.cfg.inner_iters)))
+        self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
+                               self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
+                               escape_margin=self.cfg.p1_escape_margin,
+                               surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
+                               rescue_scale=self.cfg.p1_rescue_scale,
+                               rescue_predict=self.cfg.p1_rescue_predict, stiff_start=self.cfg.p1_stiff_start,
+                               contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin,
+                               escape_leading=self.cfg.p1_escape_leading)
+        self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
+                               contact_tol=self.cfg.contact_tol, confirm_starts=self.cfg.p2_confirm_starts,
+                               confirm_below=self.cfg.ibr_eps, screen_margin=self.cfg.screen_margin)
+
+    @property
+    def dtype(self):
+        return self.hand.dtype
+
+    @property
+    def device(self):
+        return self.hand.device
+
+    def prepare(self, obj: ObjectModel, num_grasps: int, seed: int, with_normals: bool = False):
+        """Object clouds, bounds and initial omega_R for a batch: (points (B, N, 3), centre (B, 3),
+        state, omega0 (B, D)), and with ``with_normals`` the points' outward normals (B, N, 3) last
+        (zeros for interior points; the same draws either way)."""
+        cfg, hand = self.cfg, self.hand
+        dt, dev = self.dtype, self.device
+        g = torch.Generator().manual_seed(int(seed))
+        points = obj.sample_cloud(cfg.num_points, int(cfg.interior_points), generator=g, batch=num_grasps,
+                                  dtype=dt, return_normals=with_normals)
+        normals = None
+        if with_normals:
+            points, normals = points[0].to(dev), points[1].to(dev)
+        else:
+            points = points.to(dev)
+        centre, axes = obj.pca_frame()
+        centre = centre.to(dtype=dt, device=dev)
+        axes = axes.to(dtype=dt, device=dev)
+        init = InitSettings(jitter_rotation=cfg.jitter_rotation, jitter_translation=cfg.jitter_translation)
+        trans, R0, q0, approach = initial_poses(hand, points, centre, axes, init, g)
+        trans = back_off(hand, trans, R0, q0, points, approach)
+        B, M = num_grasps, hand.dof
+        tw = hand.config.init.translation_window
+        rw = rotation_window(hand, dt, dev)
+        lower = torch.cat([trans - tw, (-rw).expand(B, 3), hand.lower.expand(B, M)], dim=1)
+        upper = torch.cat([trans + tw, rw.expand(B, 3), hand.upper.expand(B, M)], dim=1)
+        state = RobotState(R0=R0, lower=lower, upper=upper)
+        x0 = torch.cat([trans, torch.zeros(B, 3, dtype=dt, device=dev), q0], dim=1)
+        omega0 = state.omega(x0)
+        if with_normals:
+            return points, centre.expand(B, 3).contiguous(), state, omega0, normals
+        return points, centre.expand(B, 3).contiguous(), state, omega0
+
+    def solve(self, obj: ObjectModel, num_grasps: int = 8, seed: int = 0,
+              on_round: Optional[Callable[[int, Dict], None]] = None) -> GraspResult:
+        """Synthesise ``num_grasps`` grasps of ``obj``. The same seed gives the same result."""
+        if num_grasps < 1:
+            raise ValueError(f"num_grasps must be >= 1, got {num_grasps}")
+        threads = torch.get_num_threads()
+        if self.cfg.threads is not None:
+            torch.set_num_threads(int(self.cfg.threads))
+        try:
+            return self._solve(obj, num_grasps, seed, on_round)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _solve(self, obj, num_grasps, seed, on_round) -> GraspResult:
+        t0 = time.perf_counter()
+        lead = self.cfg.p1_escape_leading and self.cfg.method == "game"
+        prep = self.prepare(obj, num_grasps, seed, with_normals=lead)
+        points, centre, state, omega0 = prep[:4]
+        B = num_grasps
+        if self.cfg.method == "game":
+            out = ibr(self.player1, self.player2, state, omega0, points, centre,
+                      IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
+                                  stall_on_norm=self.cfg.stall_on_norm, memory=self.cfg.p1_memory,
+                                  block_candidates=self.cfg.p1_block_candidates,
+                                  warm_start=self.cfg.p1_warm_start,
+                                  warm_rho_divisor=self.cfg.p1_warm_rho_divisor),
+                      on_round=on_round, normals=prep[4] if lead else None)
+            omega, delta = out.omega, out.delta
+            status = [STATUS_NAMES[i] for i in out.status.tolist()]
+            rounds, log = out.rounds, out.log
+        else:
+            omega = self.player1.solve(state, omega0, points, centre, None).omega
+            delta = torch.full((B, 6), float("nan"), dtype=omega.dtype, device=omega.device)  # not played
+            status = ["player1"] * B
+            rounds = torch.ones(B, dtype=torch.long)
+            log = []
+        with torch.no_grad():
+            trans, rot, q = state.pose(omega)
+            f, groups = self.player1.terms(state, omega, points, centre, None)
+        seconds = time.perf_counter() - t0
+        cpu = lambda x: x.detach().cpu()  # noqa: E731
+        return GraspResult(
+            robot=self.hand.name, object_name=obj.name, joint_names=list(self.hand.joint_names),
+            root_pos=cpu(trans), root_quat=cpu(matrix_to_quaternion(rot)), joint_angles=cpu(q),
+            status=status, rounds=cpu(rounds), delta=cpu(delta), delta_norm=cpu(delta.norm(dim=1)), J=cpu(f),
+            violation={"nominal": cpu(groups["nominal"].max(dim=1).values),
+                       "self": cpu(groups["self"].max(dim=1).values) if groups["self"].shape[1]
+                       else torch.zeros(B)},
+            seconds=seconds, points_seed=int(seed), object_points=cpu(points), log=log)
+
+
