@@ -1,119 +1,144 @@
 #!/usr/bin/env python
-"""Certify the grasps of a compare run, and split its simulation success by the firm-grasp label.
+"""Attack the grasps of a compare run with the firm-grasp certificate, at several numbers of
+Player 2 starts and contact tolerances.
 
-    python experiments/certify_run.py --run runs/compare --contact-tols 0,0.003 --starts 32
+For every grasp of ``experiments/compare.py``'s runs (``--run DIR``), the scene is rebuilt from
+the chunk file (:func:`g4g_torch.data.schema.load_scene`: the clouds redrawn from its seed) and
+each grasp is attacked by
+:func:`g4g_torch.solver.certify_escapes` with S starts at contact tolerance c, for every S in
+``--starts`` and c in ``--contact-tols``. The report (``OUT/certify.json``, ``OUT/certify.md``)
+gives per hand, variant, S and c: the median escape |delta| and |delta / eps|, the firm share
+(|delta| < 1e-3), the share at the eps box's corner, the seconds per grasp, and, where the run
+was simulated, each protocol's success among the firm grasps and among the others.
 
-For every grasp file of ``experiments/compare.py``'s run (``grasps/<hand>/<method>/<object>/chunk_c.npz``),
-rebuilds the scene (the same clouds, from their seeds), attacks each grasp with a ``--starts``-start
-Player 2 at each contact tolerance c (:func:`g4g_torch.solver.certify_escapes`), and joins the escapes
-with the run's ``grasps.csv``. Writes into the run folder (or ``--out``):
-
-- ``certificate.csv``: one row per grasp (hand, method, object, grasp, status, success under both
-  protocols, and per c the escape |delta|, |delta / eps| and whether it is firm: escape < 1e-3);
-- ``certificate_summary.json``: per hand, method and c, the firm fraction and each protocol's
-  success among the firm grasps and among the others.
-
-The outputs are written atomically.
+    # how strong is Player 2 for a number of starts
+    python experiments/certify_run.py --run runs/p1 --starts 1,2,4,8,16,32,64
+    # the firm label within 3 mm against the simulation
+    python experiments/certify_run.py --run runs/validate --starts 32 --contact-tols 0,0.003
 """
+from __future__ import annotations
+
 import argparse
-import json
 import sys
+import time
 from collections import defaultdict
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import compare as C  # noqa: E402
+import common as C  # noqa: E402
+
+
+def _numbers(text, kind, ap, flag):
+    try:
+        v = [kind(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        ap.error(f"{flag}: not a list of numbers: {text!r}")
+    if not v or min(v) < (1 if kind is int else 0):
+        ap.error(f"{flag}: {text!r}: " + ("counts >= 1" if kind is int else "tolerances >= 0 (m)"))
+    return v
+
+
+def certify_runs(runs, starts, tols, grasps=None):
+    """One row per (grasp, starts, contact tolerance)."""
+    import torch
+
+    from g4g_torch.data.schema import chunk_files, load_scene
+    from g4g_torch.solver import certify_escapes
+
+    out = []
+    for hand, variant, seed, d in runs:
+        for f in chunk_files(d):
+            data, hand_model, _, clouds = load_scene(f, dtype=torch.float64)
+            keep = np.arange(data["qpos"].shape[0]) if grasps is None else np.flatnonzero(data["grasp_index"] < grasps)
+            if keep.size == 0:
+                continue
+            q = torch.as_tensor(data["qpos"][keep], dtype=torch.float64)
+            res = SimpleNamespace(root_pos=q[:, :3], root_quat=q[:, 3:7], joint_angles=q[:, 7:],
+                                  object_points=clouds[torch.as_tensor(keep)])
+            sim = bool(data["sim_labelled"])
+            for S in starts:
+                for c in tols:
+                    t0 = time.perf_counter()
+                    esc, esc_n = certify_escapes(hand_model, res, starts=S, contact_tol=c)
+                    dt = (time.perf_counter() - t0) / keep.size
+                    for j, i in enumerate(keep):
+                        r = {"hand": hand, "variant": variant, "seed": seed, "object": str(data["object_id"]),
+                             "chunk": int(data["chunk_index"]), "grasp": int(data["grasp_index"][i]),
+                             "starts": S, "contact_tol": c, "escape": float(esc[j]),
+                             "escape_normalised": float(esc_n[j]), "seconds": dt}
+                        if sim:
+                            r.update(success_dro=bool(data["sim_success_dro"][i]),
+                                     success_strict=bool(data["sim_success_strict"][i]))
+                        out.append(r)
+            print(f"{hand} {variant} seed {seed}: {f.parent.name}/{f.name}", file=sys.stderr, flush=True)
+    return out
+
+
+def summarise(rows):
+    groups = defaultdict(list)
+    for r in rows:
+        groups[r["hand"], r["variant"], r["starts"], r["contact_tol"]].append(r)
+    res = []
+    for (hand, variant, S, c), g in groups.items():
+        esc = np.array([r["escape"] for r in g])
+        esc_n = np.array([r["escape_normalised"] for r in g])
+        firm = esc < C.FIRM
+        st = {"hand": hand, "variant": variant, "starts": S, "contact_tol_m": c, "grasps": len(g),
+              "escape_median": float(np.median(esc)), "escape_normalised_median": float(np.median(esc_n)),
+              "firm_fraction": float(firm.mean()), "corner_fraction": float(np.mean(esc_n >= C.CORNER * (1 - 1e-3))),
+              "seconds_per_grasp": float(np.mean([r["seconds"] for r in g]))}
+        if "success_dro" in g[0]:
+            for p in ("dro", "strict"):
+                s = np.array([r[f"success_{p}"] for r in g], dtype=float)
+                st[f"success_{p}_firm"] = float(s[firm].mean()) if firm.any() else None
+                st[f"success_{p}_others"] = float(s[~firm].mean()) if (~firm).any() else None
+        res.append(st)
+    return res
+
+
+def markdown(prov, results):
+    pct = lambda x: "–" if x is None else f"{100 * x:.0f} %"  # noqa: E731
+    sim = any("success_dro_firm" in r for r in results)
+    head = ["hand", "variant", "starts", "c (mm)", "grasps", "median \\|δ\\|", "median \\|δ/ε\\|", "firm",
+            "at the corner", "s/grasp"] + (["dro firm / others", "strict firm / others"] if sim else [])
+    lines = ["# certify_run.py", "", C.provenance_md(prov), "",
+             "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for r in results:
+        cells = [r["hand"], r["variant"], str(r["starts"]), f"{1e3 * r['contact_tol_m']:g}", str(r["grasps"]),
+                 f"{r['escape_median']:.4f}", f"{r['escape_normalised_median']:.3f}", pct(r["firm_fraction"]),
+                 pct(r["corner_fraction"]), f"{r['seconds_per_grasp']:.3f}"]
+        if sim:
+            cells += [" / ".join(pct(r.get(f"success_{p}_{k}")) for k in ("firm", "others")) for p in ("dro", "strict")]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main(argv=None) -> int:
-    import numpy as np
     import torch
 
-    from g4g_torch.data.schema import load_scene
-    from g4g_torch.solver import certify_escapes
-
+    argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--run", required=True, help="a compare.py output folder (with grasps.csv and grasps/)")
-    ap.add_argument("--contact-tols", default="0,0.003", help="the certificate's contact tolerances (m)")
-    ap.add_argument("--starts", type=int, default=32, help="Player 2's starts per grasp")
+    ap.add_argument("--run", required=True, help="a compare.py output folder")
+    ap.add_argument("--starts", default="32", help="Player 2's starts per grasp, comma-separated")
+    ap.add_argument("--contact-tols", default="0", help="the certificate's contact tolerances (m), comma-separated")
+    ap.add_argument("--hands", default=None, help="only these hands (comma-separated)")
+    ap.add_argument("--variants", default=None, help="only these variants (comma-separated)")
+    ap.add_argument("--grasps", type=int, default=None, help="only the first N grasps of each object")
     ap.add_argument("--out", default=None, help="output folder (default: --run)")
-    ap.add_argument("--hands", default=None, help="only these hands (comma-separated; default: all)")
     args = ap.parse_args(argv)
+    starts = _numbers(args.starts, int, ap, "--starts")
+    tols = _numbers(args.contact_tols, float, ap, "--contact-tols")
     torch.set_num_threads(1)
-    run = Path(args.run)
-    table = run / "grasps.csv"
-    if not table.is_file():
-        raise SystemExit(f"{table}: not found; --run must be a compare.py output folder")
-    try:
-        tols = [float(t) for t in args.contact_tols.split(",")]
-    except ValueError:
-        raise SystemExit(f"--contact-tols: not a list of numbers: {args.contact_tols!r}") from None
-    if any(t < 0 for t in tols) or args.starts < 1:
-        raise SystemExit("--contact-tols must be >= 0 and --starts >= 1")
-    rows = C.read_csv(table)
-    need = {"hand", "method", "object", "status", "success_dro", "success_strict", "grasp_file", "grasp_index"}
-    if not rows or need - set(rows[0]):
-        raise SystemExit(f"{table}: no rows, or missing columns {sorted(need - set(rows[0] if rows else []))}")
-    if args.hands:
-        hands = set(args.hands.split(","))
-        unknown = hands - {r["hand"] for r in rows}
-        if unknown:
-            raise SystemExit(f"--hands: {sorted(unknown)} not in {table}")
-        rows = [r for r in rows if r["hand"] in hands]
-    by_file = defaultdict(list)
-    for r in rows:
-        by_file[r["grasp_file"]].append(r)
-    out_rows = []
-    for i, (rel, group) in enumerate(sorted(by_file.items())):
-        path = run / rel
-        if not path.is_file():
-            raise SystemExit(f"{path}: grasp file missing (was the run made with --no-save-grasps?)")
-        data, hand, obj, clouds = load_scene(path)
-        res = SimpleNamespace(root_pos=torch.as_tensor(data["root_pos"], dtype=hand.dtype),
-                              root_quat=torch.as_tensor(data["root_quat"], dtype=hand.dtype),
-                              joint_angles=torch.as_tensor(data["joint_angles"], dtype=hand.dtype),
-                              object_points=clouds)
-        certs = [certify_escapes(hand, res, starts=args.starts, contact_tol=t) for t in tols]
-        for r in group:
-            k = int(r["grasp_index"])
-            row = {f: r[f] for f in ("hand", "method", "object", "grasp", "status", "success_dro", "success_strict")}
-            for t, (e, en) in zip(tols, certs):
-                sfx = f"_c{t * 1e3:g}mm"
-                row["escape" + sfx], row["escape_normalised" + sfx] = float(e[k]), float(en[k])
-                row["firm" + sfx] = int(float(e[k]) < 1e-3)
-            out_rows.append(row)
-        print(f"[{i + 1}/{len(by_file)}] {rel}", file=sys.stderr, flush=True)
-    out = Path(args.out) if args.out else run
-    C.atomic_write_text(out / "certificate.csv", C.csv_text(out_rows, list(out_rows[0])))
-    summary = defaultdict(dict)
-    for hm in sorted({(r["hand"], r["method"]) for r in out_rows}):
-        sel = [r for r in out_rows if (r["hand"], r["method"]) == hm]
-        for t in tols:
-            sfx = f"_c{t * 1e3:g}mm"
-            firm = [r for r in sel if r["firm" + sfx]]
-            rest = [r for r in sel if not r["firm" + sfx]]
-
-            def rate(group, key):
-                return None if not group else float(np.mean([float(r[key]) for r in group]))
-
-            summary[f"{hm[0]}/{hm[1]}"][f"c{t * 1e3:g}mm"] = {
-                "contact_tol_m": t, "n": len(sel), "firm_fraction": len(firm) / len(sel),
-                "escape_normalised_median": float(np.median([r["escape_normalised" + sfx] for r in sel])),
-                "success_dro_firm": rate(firm, "success_dro"), "success_dro_others": rate(rest, "success_dro"),
-                "success_strict_firm": rate(firm, "success_strict"),
-                "success_strict_others": rate(rest, "success_strict")}
-    C.atomic_write_text(out / "certificate_summary.json",
-                        json.dumps({"run": run.name, "starts": args.starts, "contact_tols": tols,
-                                    "results": summary}, indent=2))
-    print("| hand / method | c (mm) | firm | median |δ/ε| | dro firm / others | strict firm / others |")
-    print("| --- | --- | --- | --- | --- | --- |")
-    pct = lambda x: "–" if x is None else f"{100 * x:.0f}"  # noqa: E731
-    for hm, d in summary.items():
-        for v in d.values():
-            print(f"| {hm} | {v['contact_tol_m'] * 1e3:g} | {100 * v['firm_fraction']:.0f} % | "
-                  f"{v['escape_normalised_median']:.3f} | {pct(v['success_dro_firm'])} / {pct(v['success_dro_others'])} | "
-                  f"{pct(v['success_strict_firm'])} / {pct(v['success_strict_others'])} |")
+    prov = C.provenance("certify_run.py", argv)
+    rows = certify_runs(C.select_runs(Path(args.run), args.hands, args.variants), starts, tols, args.grasps)
+    if not rows:
+        raise SystemExit(f"{args.run}: no grasps to certify")
+    results = summarise(rows)
+    C.write_report(Path(args.out or args.run), "certify", {"provenance": prov, "run": Path(args.run).name,
+                                                          "results": results}, markdown(prov, results))
     return 0
 
 

@@ -91,7 +91,9 @@ def test_grasp_certificate_contact_tol(tmp_path):
     doc = json.loads(r.stdout)
     assert doc["certificate_contact_tol"] == 0.003
     with np.load(out, allow_pickle=False) as z:
-        assert float(z["escape_contact_tol"]) == 0.003 and z["escape"].shape == (2,)
+        assert str(z["format"]) == "g4g_torch.grasps/2" and bool(z["certified"])
+        assert float(z["certificate_contact_tol"]) == 0.003 and z["certificate_escape"].shape == (2,)
+        assert z["certificate_escape_normalised"].shape == (2,) and z["escape"].shape == (2,)
     bad = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--certify-contact-tol", "-1",
               check=False)
     assert bad.returncode != 0 and "--certify-contact-tol" in bad.stderr
@@ -114,7 +116,7 @@ def test_grasp_json_npz_and_tensorboard(tmp_path):
         assert z["qpos"].shape == (2, 15) and list(z["qpos_layout"][:3]) == ["root_x", "root_y", "root_z"]
         assert list(z["joint_names"]) == list(s0["joint_angles"])
         assert int(z["points_seed"]) == 1 and z["object_pose"].shape == (4, 4)
-        assert z["escape"].shape == (2,) and float(z["escape_contact_tol"]) == 0.0
+        assert z["certificate_escape"].shape == (2,) and float(z["certificate_contact_tol"]) == 0.0
     # TensorBoard scalars read back
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -199,3 +201,64 @@ def test_grasp_file_records_the_hands_solver_default(tmp_path):
             *extra, "--certify-starts", "0", "--out", str(out))
         with np.load(out, allow_pickle=False) as z:
             assert json.loads(str(z["config_json"]))["p1_inner_iters"] == want
+
+
+def test_grasp_refuses_a_mis_scaled_mesh_before_solving(tmp_path):
+    """A 5 cm box at --scale 1000 is refused (exit 2, nothing written, no solve) with the scale, the
+    extents and the fix; --allow-large grasps it anyway. A watertight box gives no warning."""
+    import trimesh
+
+    mesh = tmp_path / "box.stl"
+    trimesh.creation.box(extents=(0.05, 0.04, 0.03)).export(str(mesh))
+    out = tmp_path / "g.npz"
+    r = g4g("grasp", "--robot", "barrett", "--object", str(mesh), "--scale", "1000", "--num", "1",
+            "--out", str(out), "--json", check=False)
+    assert r.returncode == 2 and r.stdout == "" and not out.exists()
+    assert "box.stl" in r.stderr and "scale 1000" in r.stderr and "[50, 40, 30] m" in r.stderr
+    assert "--scale 0.001" in r.stderr and "--allow-large" in r.stderr
+    assert "grasps of" not in r.stderr and "Traceback" not in r.stderr  # refused before the solve
+    r = g4g("grasp", "--robot", "barrett", "--object", str(mesh), "--scale", "1000", "--allow-large", "--num", "1",
+            "--method", "player1", *FAST, "--certify-starts", "0", "--out", str(out), "--json")
+    assert json.loads(r.stdout)["num"] == 1 and out.is_file()
+    assert "warning" not in r.stderr
+
+
+def test_grasp_warns_once_of_an_open_mesh(tmp_path):
+    import numpy as np
+    import trimesh
+
+    box = trimesh.creation.box(extents=(0.05, 0.04, 0.03))
+    box.update_faces(np.arange(len(box.faces)) != 0)  # one triangle removed
+    mesh = tmp_path / "open_box.obj"
+    box.export(str(mesh))
+    r = g4g("grasp", "--robot", "barrett", "--object", str(mesh), "--num", "1", "--method", "player1", *FAST,
+            "--certify-starts", "0", "--json")
+    assert json.loads(r.stdout)["num"] == 1
+    lines = [ln for ln in r.stderr.splitlines() if "warning" in ln.lower()]
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("g4g: warning: ") and "open_box.obj: mesh is not watertight" in lines[0]
+    assert "1 hole" in lines[0] and "shell" in lines[0] and "opening" in lines[0]
+
+
+def test_generate_and_bench_refuse_large_objects(tmp_path):
+    """g4g generate skips a too-large object (named in the error); --resume --allow-large fills it in
+    (allow_large is not in the config hash). bench refuses it before building the solver."""
+    import trimesh
+
+    from g4g_torch.data.generate import GenerateConfig
+
+    mesh = tmp_path / "big.stl"
+    trimesh.creation.box(extents=(2.0, 2.0, 2.0)).export(str(mesh))
+    r = g4g("bench", "--robot", "barrett", "--batch", "1", "--objects", str(mesh), check=False)
+    assert r.returncode == 2 and "big.stl" in r.stderr and "--allow-large" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert GenerateConfig(robot="barrett", allow_large=True).allow_large
+    with pytest.raises(ValueError, match="allow_large"):
+        GenerateConfig(robot="barrett", allow_large="yes")
+    run = ["generate", "--robot", "barrett", "--objects", str(mesh), "--grasps-per-object", "1", "--batch-size", "1",
+           "--method", "player1", *FAST, "--out", str(tmp_path / "run"), "--no-progress", "--json"]
+    doc = json.loads(g4g(*run).stdout)
+    assert doc["failed"] and "too large" in doc["failed"][0]["error"] and "--allow-large" in doc["failed"][0]["error"]
+    assert not list((tmp_path / "run").rglob("chunk_*"))
+    doc = json.loads(g4g(*run, "--resume", "--allow-large").stdout)
+    assert not doc["failed"] and len(list((tmp_path / "run").rglob("chunk_*"))) == 1

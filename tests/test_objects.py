@@ -310,19 +310,20 @@ def test_pieces_beside_mesh_and_explicit(tmp_path):
     d.mkdir()
     holed.export(str(d / "thing.stl"))
     trimesh.util.concatenate([a, b]).export(str(d / "coacd_allinone.obj"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", ObjectWarning)
+    with pytest.warns(ObjectWarning, match="thing.stl: mesh is not watertight.*2 convex pieces") as rec:
         obj = ObjectModel.from_file(d / "thing.stl", num_surface_samples=S_SMALL)
         assert len(obj.convex_pieces) == 2
         assert obj.pieces_path == str(d / "coacd_allinone.obj")
         assert obj.volume == pytest.approx(2 * 0.04**3, rel=1e-6)
+    assert len(rec) == 1 and "convex hull" not in str(rec[0].message)  # the pieces give the volume
     # explicit pieces path, scaled with the mesh
     other = tmp_path / "other.stl"
     holed.export(str(other))
-    obj = ObjectModel.from_file(other, pieces=d / "coacd_allinone.obj", scale=0.5, num_surface_samples=S_SMALL)
+    with pytest.warns(ObjectWarning, match="other.stl: mesh is not watertight"):
+        obj = ObjectModel.from_file(other, pieces=d / "coacd_allinone.obj", scale=0.5, num_surface_samples=S_SMALL)
     assert obj.volume == pytest.approx(2 * 0.02**3, rel=1e-6)
-    # pieces disabled -> hull volume with a warning
-    with pytest.warns(ObjectWarning, match="watertight"):
+    # pieces disabled -> hull volume, said by the warning
+    with pytest.warns(ObjectWarning, match="not watertight.*convex hull"):
         v = ObjectModel.from_file(d / "thing.stl", pieces=False, num_surface_samples=S_SMALL).volume
     assert v == pytest.approx(2 * 0.04**3, rel=1e-6)
     with pytest.raises(ObjectError, match="nope.obj"):
@@ -411,35 +412,78 @@ def test_bad_scale(tmp_path, scale):
         ObjectModel.builtin("cube_small", scale=scale)
 
 
-def test_size_warnings(tmp_path):
-    big = tmp_path / "huge.stl"
-    _write_box(big, extents=(2.0, 2.0, 2.0))
-    with pytest.warns(ObjectWarning) as rec:
-        obj = ObjectModel.from_file(big, num_surface_samples=S_SMALL)
-    msg = str(rec[0].message)
-    assert "huge.stl" in msg and "--scale" in msg and "2" in msg
-    assert obj.volume == pytest.approx(8.0)  # still loads
-    small = tmp_path / "tiny.stl"
-    _write_box(small, extents=(0.003, 0.003, 0.003))
-    with pytest.warns(ObjectWarning, match="tiny.stl.*--scale"):
-        ObjectModel.from_file(small, num_surface_samples=S_SMALL)
-    # a mm-unit file fixed with scale: no warning
+def test_size_limits(tmp_path):
+    """Larger than MAX_OBJECT_EXTENT after the scale: refused (naming file, scale, extents and the fix)
+    unless allow_large; smaller than MIN_OBJECT_EXTENT: a warning; no built-in trips either."""
+    from g4g_torch.objects import MAX_OBJECT_EXTENT, MIN_OBJECT_EXTENT
+
+    assert MIN_OBJECT_EXTENT == 0.005 and MAX_OBJECT_EXTENT == 0.5
+    box = tmp_path / "box.stl"
+    _write_box(box)  # 5 x 4 x 3 cm, in metres
+    with pytest.raises(ObjectError) as ei:
+        ObjectModel.from_file(box, scale=1000, num_surface_samples=S_SMALL)
+    msg = str(ei.value)
+    assert "box.stl" in msg and "scale 1000" in msg and "[50, 40, 30] m" in msg
+    assert "--scale 0.001" in msg and "--scale 1 would make it 0.05 m" in msg and "--allow-large" in msg
+    with pytest.raises(ObjectError, match="box.stl.*too large"):
+        load_object(str(box), scale=1000, num_surface_samples=S_SMALL)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ObjectWarning)  # insisting: no warning either
+        obj = load_object(str(box), scale=1000, allow_large=True, num_surface_samples=S_SMALL)
+    assert obj.extents.max() == pytest.approx(50.0)
+    mm = tmp_path / "box_mm.stl"
+    _write_box(mm, extents=(50.0, 40.0, 30.0))  # millimetres: refused at scale 1, fine at 0.001
+    with pytest.raises(ObjectError, match=r"box_mm.stl.*scale 1:.*--scale 0\.001 would make it 0\.05 m"):
+        ObjectModel.from_file(mm, num_surface_samples=S_SMALL)
     with warnings.catch_warnings():
         warnings.simplefilter("error", ObjectWarning)
-        ObjectModel.from_file(big, scale=0.05, num_surface_samples=S_SMALL)
+        assert ObjectModel.from_file(mm, scale=0.001, num_surface_samples=S_SMALL).extents.max() == \
+            pytest.approx(0.05)
+    with pytest.raises(ObjectError, match="cube_small.*scale 20"):
+        ObjectModel.builtin("cube_small", scale=20, num_surface_samples=S_SMALL)
+    assert ObjectModel.builtin("cube_small", scale=20, allow_large=True, num_surface_samples=S_SMALL).extents.max() \
+        == pytest.approx(0.8)
+    # tiny: still loads, with a warning naming the scale and a fix
+    with pytest.warns(ObjectWarning, match=r"box.stl.*small.*scale 0\.05.*--scale"):
+        ObjectModel.from_file(box, scale=0.05, num_surface_samples=S_SMALL)
+    # a metres file read as millimetres ends flat: refused, with the same hint
+    with pytest.raises(ObjectError, match=r"box.stl.*flat.*tiny at scale 0\.001.*--scale 1 would make it"):
+        ObjectModel.from_file(box, scale=0.001, num_surface_samples=S_SMALL)
 
 
-def test_non_watertight_hull_volume(tmp_path):
+def test_builtins_are_plausible_sizes(builtins):
+    from g4g_torch.objects import MAX_OBJECT_EXTENT, MIN_OBJECT_EXTENT
+
+    for name, o in builtins.items():  # the fixture made them with ObjectWarning as an error
+        assert MIN_OBJECT_EXTENT <= o.extents.max() <= MAX_OBJECT_EXTENT, name
+        assert o.is_watertight, name
+
+
+@pytest.mark.parametrize("ext", [".stl", ".obj"])
+def test_non_watertight_warns_once(tmp_path, ext):
+    """An open mesh warns once, when loaded, naming the file, the hole and what the terms and the
+    simulation assume; volume / mass (hull) say nothing more. A watertight one does not warn."""
     box = trimesh.creation.box(extents=(0.05, 0.04, 0.03))
-    box.update_faces(np.arange(len(box.faces)) != 0)
-    f = tmp_path / "open_box.stl"
+    box.update_faces(np.arange(len(box.faces)) != 0)  # one triangle removed
+    f = tmp_path / f"open_box{ext}"
     box.export(str(f))
-    obj = ObjectModel.from_file(f, num_surface_samples=S_SMALL)
-    assert not obj.is_watertight and obj.convex_pieces == []
-    with pytest.warns(ObjectWarning, match="open_box.stl.*not watertight"):
+    with pytest.warns(ObjectWarning) as rec:
+        obj = ObjectModel.from_file(f, num_surface_samples=S_SMALL)
         v = obj.volume
+        assert obj.mass == pytest.approx(500.0 * v)
+        obj.describe()
+    assert len(rec) == 1
+    msg = str(rec[0].message)
+    assert f"open_box{ext}: mesh is not watertight (3 boundary edges around 1 hole)" in msg
+    assert "point cloud" in msg and "shell" in msg and "convex hull" in msg and "opening" in msg
+    assert not obj.is_watertight and obj.convex_pieces == []
     assert v == pytest.approx(0.05 * 0.04 * 0.03, rel=1e-6)
-    assert obj.mass == pytest.approx(500.0 * v)
+    closed = tmp_path / f"closed_box{ext}"
+    _write_box(closed)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ObjectWarning)
+        obj = load_object(str(closed), num_surface_samples=S_SMALL)
+        assert obj.is_watertight and obj.volume > 0
 
 
 # --------------------------------------------------------- CMapDataset meshes
@@ -464,7 +508,12 @@ def test_cmap_objects():
     seen_open = False
     for key in wanted:
         e = entries[key]
-        obj = ObjectModel.from_file(root / e["mesh"], num_surface_samples=S_SMALL)
+        with warnings.catch_warnings(record=True) as rec:
+            warnings.simplefilter("always", ObjectWarning)
+            obj = ObjectModel.from_file(root / e["mesh"], num_surface_samples=S_SMALL)
+        got = [str(w.message) for w in rec if issubclass(w.category, ObjectWarning)]
+        assert len(got) == (0 if e["watertight"] else 1), (key, got)
+        assert all("not watertight" in m and "convex pieces" in m for m in got)
         assert obj.pieces_path is not None and Path(obj.pieces_path).name == "coacd_allinone.obj"
         assert len(obj.convex_pieces) >= 1
         assert obj.volume > 0

@@ -1,5 +1,4 @@
-"""The tools/ and experiments/ scripts run."""
-import csv
+"""The tools/ scripts run (the experiments/ scripts: tests/test_experiments.py)."""
 import subprocess
 import sys
 from pathlib import Path
@@ -19,16 +18,6 @@ def test_compare_reference_tool_without_reference(tmp_path):
     r = subprocess.run([sys.executable, str(REPO / "tools" / "compare_reference.py"), "allegro",
                         "--reference-dir", str(tmp_path)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "not found" in r.stderr
-
-
-def test_p2_starts_experiment_quick(tmp_path):
-    r = subprocess.run([sys.executable, str(REPO / "experiments" / "p2_starts.py"), "--quick", "--out",
-                        str(tmp_path)], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    rows = list(csv.DictReader(open(tmp_path / "p2_starts.csv")))
-    assert {int(x["starts"]) for x in rows} == {1, 2, 4}
-    assert all(float(x["escape"]) >= 0 for x in rows)
-    assert (tmp_path / "p2_starts.png").stat().st_size > 1000
 
 
 def test_profile_game_tool():

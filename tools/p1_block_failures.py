@@ -20,7 +20,7 @@ def main(argv=None) -> int:
 
     from g4g_torch.game import energies as E
     from g4g_torch.game import players
-    from g4g_torch.cli.generate import _parse_options
+    from g4g_torch.solver.options import parse_options as _parse_options
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 

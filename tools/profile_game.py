@@ -32,7 +32,7 @@ def main(argv=None) -> int:
     ap.add_argument("--top", type=int, default=12)
     ap.add_argument("--solver", action="append", metavar="KEY=VALUE", help="a GraspSolverCfg field (repeatable)")
     args = ap.parse_args(argv)
-    from g4g_torch.cli.generate import _parse_options
+    from g4g_torch.solver.options import parse_options as _parse_options
 
     try:
         extra = _parse_options(args.solver, "--solver")

@@ -8,7 +8,7 @@ from g4g_torch.cli.common import add_solver_args, check_device, emit, set_thread
 logger = logging.getLogger("g4g_torch")
 
 
-def _bench_worker(robot, cfg, objects, batch, seed, threads, barrier, queue):
+def _bench_worker(robot, cfg, objects, batch, seed, threads, barrier, queue, allow_large=False):
     """One bench process: warm up, wait for the others, then solve every object once."""
     import time
 
@@ -19,8 +19,8 @@ def _bench_worker(robot, cfg, objects, batch, seed, threads, barrier, queue):
 
     try:
         torch.set_num_threads(threads)
+        objs = [(name, load_object(name, allow_large=allow_large)) for name in objects]  # bad objects first
         solver = GraspSolver(robot, cfg)
-        objs = [(name, load_object(name)) for name in objects]
         # warm-up: the first solve pays one-off import, allocation and compile costs (2 grasps:
         # torch.compile traces batch size 1 on its own)
         solver.solve(objs[0][1], num_grasps=2, seed=999)
@@ -58,14 +58,15 @@ def cmd_bench(args) -> int:
     W = args.workers
     if W == 1:  # in this process
         q: "queue_mod.Queue" = queue_mod.Queue()
-        _bench_worker(args.robot, cfg, objects, args.batch, args.seed, threads, None, q)
+        _bench_worker(args.robot, cfg, objects, args.batch, args.seed, threads, None, q, args.allow_large)
         t_wall = None
         outs = [q.get()]
     else:  # W processes, one per core; each solves every object (seeds differ), timed together
         ctx = mp.get_context("spawn")
         barrier, q = ctx.Barrier(W + 1), ctx.Queue()
         procs = [ctx.Process(target=_bench_worker, args=(args.robot, cfg, objects, args.batch,
-                                                         args.seed + 1000 * w, threads, barrier, q))
+                                                         args.seed + 1000 * w, threads, barrier, q,
+                                                         args.allow_large))
                  for w in range(W)]
         for p in procs:
             p.start()
@@ -114,4 +115,6 @@ def register(subparsers):
                         "seconds_per_grasp is their wall time over all their grasps")
     b.add_argument("--objects", default="cube_small,cylinder_can,mug",
                    help="comma-separated built-in objects or mesh files")
+    b.add_argument("--allow-large", action="store_true",
+                   help="accept objects larger than 0.5 m (MAX_OBJECT_EXTENT); refused by default")
     b.set_defaults(func=cmd_bench)

@@ -28,22 +28,16 @@ def set_threads(n: Optional[int]) -> int:
 
 
 def parse_options(items, flag):
-    """KEY=VALUE strings to a dict (values parsed as JSON where they are, else strings)."""
-    out = {}
-    for it in items or []:
-        if "=" not in it:
-            raise ValueError(f"{flag} {it!r}: expected KEY=VALUE")
-        k, v = it.split("=", 1)
-        try:
-            out[k.strip()] = json.loads(v)
-        except json.JSONDecodeError:
-            out[k.strip()] = v
-    return out
+    """KEY=VALUE strings to a dict (:func:`g4g_torch.solver.options.parse_options`)."""
+    from g4g_torch.solver.options import parse_options as parse
 
+    return parse(items, flag)
 
 
 def solver_cfg(args):
-    from g4g_torch.solver import GraspSolverCfg
+    """The GraspSolverCfg of a subcommand's solver flags (:func:`add_solver_args`): each flag sets
+    its field, ``--solver KEY=VALUE`` any other (checked by :mod:`g4g_torch.solver.options`)."""
+    from g4g_torch.solver.options import solver_cfg as make
 
     kw = dict(method=args.method, device=args.device, num_points=args.points, threads=args.threads)
     if getattr(args, "p2_starts", None):
@@ -54,23 +48,7 @@ def solver_cfg(args):
         kw["T"] = args.rounds
     if getattr(args, "interior_points", None):
         kw["interior_points"] = args.interior_points
-    extra = {}
-    if getattr(args, "solver", None):
-        extra = parse_options(args.solver, "--solver")
-    known = set(GraspSolverCfg.__dataclass_fields__) - set(kw)
-    bad = [k for k in extra if k not in known]
-    if bad:
-        raise ValueError(f"--solver {bad[0]}: not a GraspSolverCfg field to set here "
-                         f"(its own flag sets it, or it does not exist); fields: {', '.join(sorted(known))}")
-    if "escape_fractions" in extra and isinstance(extra["escape_fractions"], list):
-        extra["escape_fractions"] = tuple(extra["escape_fractions"])
-    try:
-        return GraspSolverCfg(**kw, **extra)
-    except (TypeError, ValueError) as e:  # a value of the wrong kind, e.g. a string for a number
-        if not extra:
-            raise
-        given = " ".join(f"{k}={v!r}" for k, v in extra.items())
-        raise ValueError(f"--solver {given}: {e}") from None
+    return make(parse_options(getattr(args, "solver", None), "--solver"), "--solver", **kw)
 
 
 def check_device(device: str):

@@ -1,4 +1,5 @@
-"""``g4g eval FILE.npz``: the D(R,O) disturbance test of a grasp file in MuJoCo (see g4g_torch.sim.evaluate)."""
+"""``g4g eval PATH``: the D(R,O) disturbance test in MuJoCo (see g4g_torch.sim.evaluate) of a grasp file,
+a ``g4g generate`` chunk, or every chunk of a ``g4g generate`` output folder."""
 from __future__ import annotations
 
 import logging
@@ -13,9 +14,10 @@ def _finite(x):
 
 
 def cmd_eval(args) -> int:
-    from pathlib import Path
+    import numpy as np
 
     from g4g_torch.cli.common import emit
+    from g4g_torch.data.schema import grasp_files
     from g4g_torch.sim.evaluate import PROTOCOLS, SimConfig, evaluate_file
 
     if args.protocol not in PROTOCOLS:
@@ -24,35 +26,54 @@ def cmd_eval(args) -> int:
         raise ValueError(f"--force-scale {args.force_scale!r}: must be a non-negative number")
     if args.workers < 1:
         raise ValueError(f"--workers {args.workers}: must be >= 1")
-    path = Path(args.file)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: grasp file not found")
+    files = grasp_files(args.file)  # a grasp file, a chunk, or a g4g generate output folder
     cfg = SimConfig(protocol=args.protocol, force_scale=args.force_scale, run_both=not args.only)
-    data, res = evaluate_file(path, cfg, workers=args.workers)
-    n = res.n
+    cache: dict = {}
+    runs = [(f,) + evaluate_file(f, cfg, workers=args.workers, cache=cache) for f in files]
+    cat = lambda k: np.concatenate([getattr(r, k) for _, _, r in runs])  # noqa: E731
+    succ, succ_dro, succ_strict = cat("success"), cat("success_dro"), cat("success_strict")
+    disp, rot, gdisp, pen = cat("displacement_m"), cat("rotation_deg"), cat("grasp_displacement_m"), cat("penetration_m")
+    n = int(succ.shape[0])
+    seconds = float(sum(r.seconds for _, _, r in runs))
+    simulated = _runs(runs[0][2])
     friction, scale = cfg.for_protocol(cfg.protocol)
+    objects = list(dict.fromkeys(str(d["object_name"]) for _, d, _ in runs))
+    masses = [float(r.mass_kg) for _, _, r in runs]
+    rate = lambda a: float(np.mean(a)) if len(a) else float("nan")  # noqa: E731
+    samples = []
+    for fi, (f, d, r) in enumerate(runs):
+        for i in range(r.n):
+            k = len(samples)
+            samples.append({"index": k, "file_index": fi, "grasp_index": int(d["grasp_index"][i]),
+                            "status": str(d["status"][i]), "success": bool(succ[k]), "success_dro": bool(succ_dro[k]),
+                            "success_strict": bool(succ_strict[k]), "displacement_m": _finite(disp[k]),
+                            "rotation_deg": _finite(rot[k]), "grasp_displacement_m": _finite(gdisp[k]),
+                            "penetration_m": float(pen[k])})
     doc = {
-        "file": str(path), "robot": str(data["robot"]), "object": str(data["object_name"]),
-        "protocol": cfg.protocol, "friction": friction, "force_scale": scale, "mass_kg": res.mass_kg,
-        "n": n, "success_rate": res.success_rate,
-        "success_rate_dro": res.success_rate_dro if "dro" in _runs(res) else None,
-        "success_rate_strict": res.success_rate_strict if "strict" in _runs(res) else None,
-        "seconds": res.seconds, "seconds_per_grasp": res.seconds / max(n, 1), "workers": args.workers,
-        "samples": [{"index": i, "success": bool(res.success[i]), "success_dro": bool(res.success_dro[i]),
-                     "success_strict": bool(res.success_strict[i]),
-                     "displacement_m": _finite(res.displacement_m[i]), "rotation_deg": _finite(res.rotation_deg[i]),
-                     "grasp_displacement_m": _finite(res.grasp_displacement_m[i]),
-                     "penetration_m": float(res.penetration_m[i])} for i in range(n)],
+        "file": str(args.file), "robot": str(runs[0][1]["robot"]),
+        "object": objects[0] if len(objects) == 1 else None, "objects": objects,
+        "protocol": cfg.protocol, "friction": friction, "force_scale": scale,
+        "mass_kg": masses[0] if len(set(masses)) == 1 else None,
+        "n": n, "success_rate": rate(succ),
+        "success_rate_dro": rate(succ_dro) if "dro" in simulated else None,
+        "success_rate_strict": rate(succ_strict) if "strict" in simulated else None,
+        "seconds": seconds, "seconds_per_grasp": seconds / max(n, 1), "workers": args.workers,
+        "files": [{"file": str(f), "object": str(d["object_name"]), "n": r.n, "mass_kg": float(r.mass_kg),
+                   "success_rate": r.success_rate} for f, d, r in runs],
+        "samples": samples,
     }
-    lines = [f"{doc['robot']} / {doc['object']}: {n} grasps, protocol {cfg.protocol} (friction {friction:g}, "
-             f"{scale:g} x mass = {scale * res.mass_kg:.3g} N)",
-             f"success_rate         {res.success_rate:.3f}"]
+    where = objects[0] if len(objects) == 1 else f"{len(objects)} objects"
+    force = (f"{scale:g} x mass = {scale * masses[0]:.3g} N" if doc["mass_kg"] is not None
+             else f"{scale:g} x mass")
+    lines = [f"{doc['robot']} / {where}: {n} grasps" + (f" in {len(files)} files" if len(files) > 1 else "")
+             + f", protocol {cfg.protocol} (friction {friction:g}, {force})",
+             f"success_rate         {doc['success_rate']:.3f}"]
     if doc["success_rate_dro"] is not None:
-        lines.append(f"success_rate_dro     {res.success_rate_dro:.3f}")
+        lines.append(f"success_rate_dro     {doc['success_rate_dro']:.3f}")
     if doc["success_rate_strict"] is not None:
-        lines.append(f"success_rate_strict  {res.success_rate_strict:.3f}")
-    lines.append(f"penetration_m        median {_median(res.penetration_m):.4f}, max {float(res.penetration_m.max()):.4f}")
-    lines.append(f"seconds              {res.seconds:.2f} ({res.seconds / max(n, 1):.3f} per grasp, "
+        lines.append(f"success_rate_strict  {doc['success_rate_strict']:.3f}")
+    lines.append(f"penetration_m        median {_median(pen):.4f}, max {float(pen.max()):.4f}")
+    lines.append(f"seconds              {seconds:.2f} ({seconds / max(n, 1):.3f} per grasp, "
                  f"{args.workers} worker{'s' if args.workers > 1 else ''})")
     emit(doc, args.json, "\n".join(lines))
     return 0
@@ -70,8 +91,10 @@ def _median(a):
 
 def register(subparsers):
     """Add the ``eval`` subcommand."""
-    p = subparsers.add_parser("eval", help="the D(R,O) disturbance test of a grasp file in MuJoCo")
-    p.add_argument("file", help="a .npz written by g4g grasp --out")
+    p = subparsers.add_parser("eval", help="the D(R,O) disturbance test of grasps in MuJoCo")
+    p.add_argument("file", metavar="PATH",
+                   help="a grasp file (g4g grasp --out), a g4g generate chunk, or a g4g generate output folder "
+                        "(all its chunks)")
     p.add_argument("--protocol", default="dro",
                    help="dro (D(R,O)'s: friction 3, 0.5 x mass, end displacement <= 2 cm) or strict "
                         "(friction 0.3, 2 x mass, max displacement <= 2 cm, rotation <= 15 deg, "

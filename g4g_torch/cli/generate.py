@@ -1,7 +1,6 @@
 """``g4g generate``: training data, many objects x many grasps, resumable and shardable."""
 from __future__ import annotations
 
-import json
 import sys
 
 
@@ -13,20 +12,6 @@ def _parse_shard(s: str):
     if n < 1 or not 0 <= i < n:
         raise ValueError(f"--shard {s!r}: need 0 <= I < N")
     return i, n
-
-
-def parse_options(items, flag):
-    """KEY=VALUE strings to a dict (values parsed as JSON where they are, else strings)."""
-    out = {}
-    for it in items or []:
-        if "=" not in it:
-            raise ValueError(f"{flag} {it!r}: expected KEY=VALUE")
-        k, v = it.split("=", 1)
-        try:
-            out[k.strip()] = json.loads(v)
-        except json.JSONDecodeError:
-            out[k.strip()] = v
-    return out
 
 
 def cmd_generate(args) -> int:
@@ -51,7 +36,8 @@ def cmd_generate(args) -> int:
                          batch_size=args.batch_size, seed=args.seed, method=args.method, label_sim=args.label_sim,
                          format=args.format, store_points=args.store_points, scale=args.scale, solver=solver,
                          device=args.device, sim=parse_options(args.sim, "--sim"),
-                         certify_starts=args.certify_starts, certify_contact_tol=args.certify_contact_tol)
+                         certify_starts=args.certify_starts, certify_contact_tol=args.certify_contact_tol,
+                         allow_large=args.allow_large)
     shard = _parse_shard(args.shard) if args.shard else None
     try:
         res = generate(cfg, args.out, shard=shard, resume=args.resume, ray_address=args.ray,
@@ -93,7 +79,11 @@ def register(subparsers):
                    help="label each grasp with the firm-grasp certificate, this many Player 2 starts (0: no)")
     p.add_argument("--certify-contact-tol", type=float, default=0.0, metavar="M",
                    help="the certificate's contact tolerance in m (0: the paper's touching contacts)")
-    p.add_argument("--scale", type=float, default=1.0, help="scale of mesh files (to metres)")
+    p.add_argument("--scale", type=float, default=1.0,
+                   help="scale of mesh files to metres (0.001 for millimetres, 0.01 for centimetres)")
+    p.add_argument("--allow-large", action="store_true",
+                   help="grasp objects larger than 0.5 m (MAX_OBJECT_EXTENT) after --scale; by default such an "
+                        "object is skipped with an error (nearly always a mesh in mm or cm read as metres)")
     p.add_argument("--device", default="cpu", help="cpu or cuda")
     p.add_argument("--points", type=int, default=None, help="object points per grasp (default 512)")
     p.add_argument("--p2-starts", type=int, default=None, help="Player 2's start twists")

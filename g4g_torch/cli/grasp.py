@@ -14,7 +14,7 @@ def cmd_grasp(args) -> int:
     from g4g_torch import __version__
     from g4g_torch.data.schema import save_grasps
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, certify
+    from g4g_torch.solver import GraspSolver, certify_escapes
 
     check_device(args.device)
     threads = set_threads(args.threads)
@@ -22,7 +22,7 @@ def cmd_grasp(args) -> int:
         raise ValueError(f"--num must be >= 1, got {args.num}")
     if args.certify_contact_tol is not None and not args.certify_contact_tol >= 0:
         raise ValueError(f"--certify-contact-tol must be >= 0 (m), got {args.certify_contact_tol}")
-    obj = load_object(args.object, scale=args.scale)
+    obj = load_object(args.object, scale=args.scale, allow_large=args.allow_large)  # before any solve
     cfg = solver_cfg(args)
     solver = GraspSolver(args.robot, cfg)
     logger_cb = None
@@ -34,13 +34,14 @@ def cmd_grasp(args) -> int:
     res = solver.solve(obj, num_grasps=args.num, seed=args.seed, on_round=logger_cb)
     if logger_cb is not None:
         logger_cb.close()
-    escape = None
+    escape = escape_n = None
     cert_tol = cfg.contact_tol if args.certify_contact_tol is None else args.certify_contact_tol
     if args.certify_starts > 0:
-        escape = certify(solver.hand, res, starts=args.certify_starts, contact_tol=cert_tol).numpy()
+        escape, escape_n = (e.numpy() for e in certify_escapes(solver.hand, res, starts=args.certify_starts,
+                                                               contact_tol=cert_tol))
     if args.out:
         save_grasps(args.out, res, solver.hand, obj, solver.cfg, escape=escape, version=__version__,
-                    escape_contact_tol=cert_tol)
+                    escape_contact_tol=cert_tol, escape_normalised=escape_n)
         logger.info("wrote %s", args.out)
     def finite(x):
         return float(x) if np.isfinite(x) else None  # JSON has no infinity: null
@@ -71,9 +72,14 @@ def register(subparsers):
     g = subparsers.add_parser("grasp", help="synthesise grasps of one object")
     add_solver_args(g)
     g.add_argument("--object", required=True, help="a built-in object's name or a mesh file")
-    g.add_argument("--scale", type=float, default=1.0, help="scale of a mesh file (to metres)")
+    g.add_argument("--scale", type=float, default=1.0,
+                   help="scale of a mesh file to metres (0.001 for millimetres, 0.01 for centimetres)")
+    g.add_argument("--allow-large", action="store_true",
+                   help="grasp an object larger than 0.5 m (MAX_OBJECT_EXTENT) after --scale; refused by "
+                        "default, as it is nearly always a mesh in mm or cm read as metres")
     g.add_argument("--num", type=int, default=8, help="number of grasps")
-    g.add_argument("--out", default=None, help="write the grasps to this .npz (pickle-free)")
+    g.add_argument("--out", default=None,
+                   help="write the grasps to this grasp file: .npz (pickle-free), or .h5 for hdf5 (docs/formats.md)")
     g.add_argument("--tensorboard", default=None, help="log the game to this TensorBoard folder")
     g.add_argument("--certify-starts", type=int, default=64,
                    help="start twists of the firm-grasp certificate (0: skip it)")

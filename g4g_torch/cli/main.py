@@ -2,6 +2,8 @@
 
 Wherever ``--json`` is given, stdout carries exactly one JSON document; progress and logs go
 to stderr. Bad input exits with status 2 and a one-line message naming the file, key or value.
+An :class:`~g4g_torch.objects.ObjectWarning` (an open mesh, a tiny object) is written to stderr
+once per message, as ``g4g: warning: ...``.
 """
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ import argparse
 import importlib
 import logging
 import sys
+import warnings
 from typing import List, Optional
 
 #: the subcommands' modules, in the order of the help
@@ -43,7 +46,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     except Exception:  # pragma: no cover - objects module missing its dependencies
         pass
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():  # restored on return: main() may run inside a caller's process
+            _show_object_warnings()
+            return int(args.func(args) or 0)
     except tuple(errors) as exc:
         if args.verbose:
             raise
@@ -52,6 +57,24 @@ def main(argv: Optional[List[str]] = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("g4g: interrupted\n")
         return 130
+
+
+def _show_object_warnings() -> None:
+    """ObjectWarnings to stderr as one ``g4g: warning: ...`` line each, every message once."""
+    try:
+        from g4g_torch.objects import ObjectWarning
+    except Exception:  # pragma: no cover - objects module missing its dependencies
+        return
+    warnings.simplefilter("default", ObjectWarning)  # once per message and place (an object is loaded once)
+    show = warnings.showwarning
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, ObjectWarning):
+            sys.stderr.write(f"g4g: warning: {message}\n")
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = showwarning
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""``g4g viz``: draw one grasp of a grasp file."""
+"""``g4g viz``: draw one grasp of a grasp file, a ``g4g generate`` chunk or a ``g4g generate`` output folder."""
 from __future__ import annotations
 
 import logging
@@ -20,8 +20,10 @@ def cmd_viz(args) -> int:
 
 def register(subparsers):
     v = subparsers.add_parser("viz", help="draw one grasp of a grasp file to a PNG (headless)")
-    v.add_argument("file", help="a .npz written by g4g grasp --out")
-    v.add_argument("--index", type=int, default=0)
+    v.add_argument("file", metavar="PATH",
+                   help="a grasp file (g4g grasp --out), a g4g generate chunk, or a g4g generate output folder")
+    v.add_argument("--index", type=int, default=0,
+                   help="which grasp (for a folder: counted over all its chunks, in sorted order)")
     v.add_argument("--out", required=True, help="output .png")
     v.add_argument("--json", action="store_true")
     v.set_defaults(func=cmd_viz)

@@ -1,4 +1,5 @@
-"""``GraspDataset``: a torch Dataset over the output of ``g4g generate`` (npz or hdf5 chunks).
+"""``GraspDataset``: a torch Dataset over the output of ``g4g generate`` (npz or hdf5 chunks), or
+any grasp files (:mod:`g4g_torch.data.schema`; older formats too).
 
     from torch.utils.data import DataLoader
     from g4g_torch.data.dataset import GraspDataset
@@ -21,12 +22,10 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from g4g_torch.data.generate import chunk_files, read_chunk
+from g4g_torch.data.schema import clouds_of, grasp_files, load_object_of, object_source, read_grasps
+from g4g_torch.game.status import STATUS_CODES, status_code
 
 __all__ = ["GraspDataset", "STATUS_CODES"]
-
-#: status strings to the integer codes of the ``status`` tensor
-STATUS_CODES = {"converged": 0, "cycle": 1, "stalled": 2, "max_rounds": 3, "infeasible": 4, "player1": 5}
 
 _PER_SAMPLE = ("qpos", "pregrasp_qpos", "squeeze_qpos", "J", "escape", "violation_nominal")
 _LABELS = {"success": "sim_success", "success_strict": "sim_success_strict"}
@@ -36,7 +35,7 @@ class GraspDataset(Dataset):
     """Every grasp of a ``g4g generate`` run.
 
     Args:
-        root: the run's output folder (``--out``), or a list of chunk files.
+        root: the run's output folder (``--out``), one grasp file, or a list of grasp files.
         points: ``True`` (default): yield ``object_points``; ``False``: skip the clouds (faster).
         object_root: folder to find mesh objects in by their path relative to the run's objects
             folder, when the meshes are no longer where the run read them.
@@ -51,15 +50,16 @@ class GraspDataset(Dataset):
         ``J`` (), ``escape`` () |delta| (NaN for player1), ``penetration`` (), ``success`` ()
         1 / 0 by the simulation's chosen protocol (D(R,O)'s by default), NaN where not labelled,
         ``success_strict`` () likewise by the strict protocol, ``certificate_escape`` () the
-        firm-grasp certificate's escape (NaN where the run did not certify), ``status`` () int (:data:`STATUS_CODES`), ``object_index`` ()
-        into :attr:`object_ids`, ``grasp_index`` () among the object's grasps.
+        firm-grasp certificate's escape (NaN where the run did not certify), ``status`` () int
+        (:data:`STATUS_CODES`: the :class:`~g4g_torch.game.status.Status` codes, the IBR's own),
+        ``object_index`` () into :attr:`object_ids`, ``grasp_index`` () among the object's grasps.
 
     Attributes: ``joint_names``, ``qpos_layout``, ``robot``, ``object_ids``, ``files``.
     """
 
     def __init__(self, root, points: bool = True, object_root=None, status: Optional[Sequence[str]] = None,
                  only_success: bool = False, dtype: torch.dtype = torch.float32, cache_chunks: int = 64):
-        files = [Path(f) for f in root] if isinstance(root, (list, tuple)) else chunk_files(root)
+        files = [Path(f) for f in root] if isinstance(root, (list, tuple)) else grasp_files(root)
         if not files:
             raise ValueError(f"{root}: no chunk files (grasps/*/chunk_*.npz or .h5) found")
         self.files: List[Path] = files
@@ -73,7 +73,7 @@ class GraspDataset(Dataset):
         self.object_ids: List[str] = []
         self.joint_names = self.qpos_layout = self.robot = None
         for fi, f in enumerate(files):
-            d = read_chunk(f, skip=("object_points",))
+            d = read_grasps(f, skip=("object_points",))
             jn = [str(x) for x in d["joint_names"]]
             if self.joint_names is None:
                 self.joint_names, self.robot = jn, str(d["robot"])
@@ -93,24 +93,22 @@ class GraspDataset(Dataset):
             certified = bool(d["certified"]) if "certified" in d else False
             cols["certificate_escape"].append(d["certificate_escape"].astype(np.float64) if certified
                                               else np.full(B, np.nan))
-            cols["status"].append(np.array([STATUS_CODES.get(str(s), -1) for s in d["status"]], dtype=np.int64))
+            cols["status"].append(np.array([status_code(s) for s in d["status"]], dtype=np.int64))
             cols["grasp_index"].append(d["grasp_index"].astype(np.int64))
             cols["object_index"].append(np.full(B, self.object_ids.index(oid), dtype=np.int64))
             cols["file"].append(np.full(B, fi, dtype=np.int64))
             cols["row"].append(np.arange(B, dtype=np.int64))
-            self._meta.append({k: d[k] for k in ("object_id", "object_path", "object_relpath", "object_scale",
+            self._meta.append({k: d[k] for k in ("object_id", "object_name", "object_path", "object_relpath",
+                                                 "object_scale",
                                                  "object_surface_samples", "object_surface_seed", "points_seed",
-                                                 "num_points", "num_interior_points") if k in d})
+                                                 "num_points", "num_interior_points", "points_draw",
+                                                 "points_first_index", "store_points") if k in d})
             self._meta[-1]["B"] = B
             self._meta[-1]["has_points"] = bool(d["store_points"]) if "store_points" in d else False
         data = {k: np.concatenate(v) for k, v in cols.items()}
         keep = np.ones(len(data["file"]), dtype=bool)
         if status is not None:
-            codes = []
-            for s in status:
-                if s not in STATUS_CODES:
-                    raise ValueError(f"status {s!r}: not one of {', '.join(STATUS_CODES)}")
-                codes.append(STATUS_CODES[s])
+            codes = [status_code(s) for s in status]
             keep &= np.isin(data["status"], codes)
         if only_success:
             keep &= data["success"] == 1.0
@@ -120,19 +118,9 @@ class GraspDataset(Dataset):
         return int(self._data["file"].shape[0])
 
     def _object(self, meta):
-        from g4g_torch.objects import load_object
-
-        path, rel = str(meta["object_path"]), str(meta.get("object_relpath", ""))
-        src = path or str(meta["object_id"])
-        if path and self.object_root is not None and rel:
-            src = str(Path(self.object_root) / rel)
-        key = (src, float(meta["object_scale"]), int(meta["object_surface_samples"]), int(meta["object_surface_seed"]))
+        key = object_source(meta, self.object_root)
         if key not in self._objects:
-            import warnings
-
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                self._objects[key] = load_object(src, scale=key[1], num_surface_samples=key[2], surface_seed=key[3])
+            self._objects[key] = load_object_of(meta, self.object_root, quiet=True)
         return self._objects[key]
 
     def clouds(self, file_index: int) -> torch.Tensor:
@@ -141,13 +129,8 @@ class GraspDataset(Dataset):
             self._cache.move_to_end(file_index)
             return self._cache[file_index]
         meta = self._meta[file_index]
-        if meta["has_points"]:
-            pts = torch.from_numpy(read_chunk(self.files[file_index], keys=["object_points"])["object_points"])
-        else:
-            obj = self._object(meta)
-            g = torch.Generator().manual_seed(int(meta["points_seed"]))
-            n_int = int(meta.get("num_interior_points", 0))
-            pts = obj.sample_cloud(int(meta["num_points"]) - n_int, n_int, generator=g, batch=int(meta["B"]))
+        obj = None if meta["has_points"] else self._object(meta)
+        pts = clouds_of(meta, obj, dtype=torch.float64, file=self.files[file_index])
         pts = pts.to(self.dtype)
         self._cache[file_index] = pts
         while len(self._cache) > self._cache_size:

@@ -14,49 +14,11 @@ skips the units whose file exists. ``OUT/config.json`` holds the run's config an
 resume with another config is refused. ``OUT/manifest.json`` (``manifest.shard-I-of-N.json``
 for a shard) records the config, counts, failed objects and timings.
 
-Chunk file keys (B grasps, M joints; every array plain numeric, bool or unicode, so
-``np.load(f, allow_pickle=False)`` reads an npz):
-
-=========================  =====================================================================
-format, version            ``"g4g_torch.training/1"``, the package version
-config_hash                hash of the run's config (``OUT/config.json``)
-robot, robot_file,         robot name, its model file name, its config path,
-robot_config
-joint_names (M,)           joint order of the joint part of every qpos
-qpos_layout (7+M,)         root_x root_y root_z root_qw root_qx root_qy root_qz, then joint_names
-method                     ``game`` or ``player1``
-object_id, object_name,    id (unique in the run), name, mesh path (``""`` for a built-in),
-object_path,               path relative to the objects folder (``""`` if none), scale, 4x4 pose
-object_relpath,            (identity: the object frame is the world frame)
-object_scale, object_pose
-object_surface_samples,    the object's surface sampling (count, seed), from which the clouds
-object_surface_seed        are drawn
-points_seed, num_points    the point-cloud seed of the chunk (= its solver seed) and N
-num_interior_points        how many of the N are interior points (drawn after the surface ones)
-chunk_index, num_chunks    this chunk, and the object's number of chunks
-grasp_index (B,)           index of each grasp among the object's grasps
-qpos (B, 7+M)              the grasp
-pregrasp_qpos (B, 7+M),    open-hand approach and squeezed qpos from ``g4g_torch.sim.grasp_controls``;
-squeeze_qpos (B, 7+M)      all NaN (and ``controls`` False) where that module is absent
-controls                   whether the two above were computed
-status (B,)                IBR status: converged, cycle, stalled, max_rounds, infeasible, player1
-rounds (B,)                IBR rounds played
-delta (B, 6), escape (B,)  Player 2's last escape twist and its norm |delta| (NaN for player1)
-J (B,)                     contact objective
-violation_nominal (B,),    penetration (m) and self-penetration (m) of the grasp
-violation_self (B,)
-solve_seconds              wall time of the chunk's solve (a timing)
-sim_labelled               whether the sim_* keys are present
-sim_success (B,) bool, sim_success_dro, sim_success_strict, sim_displacement_m (B,),
-sim_penetration_m (B,), sim_rotation_deg (B,), sim_seconds   (only with ``label_sim``)
-certified                  whether the certificate keys below are present (``certify_starts`` > 0)
-certificate_escape (B,),   the firm-grasp certificate (:func:`g4g_torch.solver.certify_escapes`,
-certificate_escape_        ``certify_starts`` starts): the largest escape |delta| and |delta / eps|
-normalised (B,),           it found (inf for a stuck grasp; firm: escape < 1e-3), and the contact
-certificate_contact_tol    tolerance it used (m)
-store_points               whether the next key is present
-object_points (B, N, 3)    the clouds, only with ``store_points`` (else rebuilt from points_seed)
-=========================  =====================================================================
+Each chunk is a grasp file (:mod:`g4g_torch.data.schema`, format ``g4g_torch.grasps/2``, source
+``generate``): the scene, per grasp qpos, the controller's pre-grasp and squeeze qpos, status,
+escape, J, penetration, and the simulation labels and the firm-grasp certificate where the run
+made them. Every key is listed in ``docs/formats.md``; :func:`read_chunk` reads one,
+:func:`chunk_files` lists a run's.
 """
 from __future__ import annotations
 
@@ -65,7 +27,6 @@ import json
 import math
 import os
 import re
-import tempfile
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -73,14 +34,16 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from g4g_torch.data.schema import (EXTENSIONS as _EXT, FORMAT, TIMING_KEYS, chunk_files, chunk_path, grasp_arrays,
+                                   read_chunk, write_chunk)
+from g4g_torch.util.files import atomic_json, stale_temporaries
+
 __all__ = ["FORMAT", "GenerateConfig", "ObjectSpec", "WorkUnit", "GenerateResult", "resolve_objects",
            "work_units", "shard_units", "chunk_seed", "chunk_path", "generate", "write_chunk", "read_chunk",
            "chunk_files", "TIMING_KEYS", "ResumeError"]
 
-FORMAT = "g4g_torch.training/1"
-#: keys of a chunk file that hold timings (everything else is reproducible bit for bit)
-TIMING_KEYS = ("solve_seconds", "sim_seconds")
-_EXT = {"npz": ".npz", "hdf5": ".h5"}
+#: the format of a run's config.json and manifest (its chunks are :data:`FORMAT` grasp files)
+RUN_FORMAT = "g4g_torch.generate/1"
 _MESH_EXT = (".stl", ".obj", ".ply", ".glb")
 _PIECES = "coacd_allinone.obj"
 
@@ -94,7 +57,7 @@ class ResumeError(ValueError):
 
 @dataclass
 class GenerateConfig:
-    """What to generate. Everything here except ``threads`` enters the config hash.
+    """What to generate. Everything here except ``threads`` and ``allow_large`` enters the config hash.
 
     ``objects``: a folder of meshes (flat, one subfolder per object, or nested like
     CMapDataset), ``"builtin"`` (all built-in objects), a comma-separated list of built-in names
@@ -117,6 +80,10 @@ class GenerateConfig:
     sim: Dict[str, object] = field(default_factory=dict)  #: SimConfig fields
     certify_starts: int = 0  #: label every grasp with the firm-grasp certificate (this many starts; 0: no)
     certify_contact_tol: float = 0.0  #: the certificate's contact tolerance (m)
+    #: accept objects larger than :data:`g4g_torch.objects.MAX_OBJECT_EXTENT` after ``scale`` (else each is
+    #: skipped as failed, with the ObjectError). Not in the hash: it writes nothing different, it only
+    #: lets a resumed run fill in the objects it refused.
+    allow_large: bool = False
 
     def __post_init__(self):
         for k in ("grasps_per_object", "batch_size"):
@@ -134,17 +101,15 @@ class GenerateConfig:
             raise ValueError(f"certify_starts must be an int >= 0, got {self.certify_starts!r}")
         if not (isinstance(self.certify_contact_tol, (int, float)) and self.certify_contact_tol >= 0):
             raise ValueError(f"certify_contact_tol must be a number >= 0 (m), got {self.certify_contact_tol!r}")
+        if not isinstance(self.allow_large, (bool, np.bool_)):
+            raise ValueError(f"allow_large must be a bool, got {self.allow_large!r}")
 
     def solver_cfg(self):
-        """The :class:`~g4g_torch.solver.GraspSolverCfg` (unknown field: ValueError naming it)."""
-        from g4g_torch.solver import GraspSolverCfg
+        """The :class:`~g4g_torch.solver.GraspSolverCfg` (:func:`g4g_torch.solver.options.solver_cfg`:
+        an unknown field or a value of the wrong type is a ValueError naming it)."""
+        from g4g_torch.solver.options import solver_cfg
 
-        known = set(GraspSolverCfg.__dataclass_fields__)
-        bad = [k for k in self.solver if k not in known or k in ("method", "device")]
-        if bad:
-            raise ValueError(f"solver option {bad[0]!r} is not a GraspSolverCfg field to set here; "
-                             f"fields: {', '.join(sorted(known - {'method', 'device'}))}")
-        return GraspSolverCfg(method=self.method, device=self.device, **self.solver)
+        return solver_cfg(self.solver, "solver option", method=self.method, device=self.device)
 
 
 @dataclass(frozen=True)
@@ -311,14 +276,14 @@ def resolve_objects(objects) -> Tuple[List[ObjectSpec], str]:
     return specs, root
 
 
-def _load(spec: ObjectSpec, scale: float):
+def _load(spec: ObjectSpec, scale: float, allow_large: bool = False):
     import warnings
 
     from g4g_torch.objects import load_object
 
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # implausible sizes are the user's call in bulk runs
-        return load_object(spec.source, scale=1.0 if spec.builtin else scale)
+        warnings.simplefilter("ignore")  # tiny sizes and open meshes are the user's call in bulk runs
+        return load_object(spec.source, scale=1.0 if spec.builtin else scale, allow_large=allow_large)
 
 
 # ----------------------------------------------------------------------------- units
@@ -346,113 +311,14 @@ def shard_units(units: Sequence[WorkUnit], index: int, count: int) -> List[WorkU
     return list(units[index * n // count:(index + 1) * n // count])
 
 
-def chunk_path(out, object_id: str, chunk: int, fmt: str = "npz") -> Path:
-    return Path(out) / "grasps" / object_id / f"chunk_{chunk:05d}{_EXT[fmt]}"
-
-
-def chunk_files(out) -> List[Path]:
-    """The finished chunk files of a run folder, sorted (temporary files excluded)."""
-    g = Path(out) / "grasps"
-    if not g.is_dir():
-        return []
-    return sorted(p for p in g.glob("*/chunk_*") if p.suffix in (".npz", ".h5") and not p.name.startswith("."))
-
-
 # ----------------------------------------------------------------------------- files
-
-
-def _atomic(path: Path, write: Callable[[str], None]):
-    """Write through ``.<name>.tmp*`` in the same folder, fsync, then rename over ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp", dir=str(path.parent))
-    os.close(fd)
-    try:
-        write(tmp)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-
-
-def _write_json(path: Path, obj):
-    def w(tmp):
-        with open(tmp, "w") as fh:
-            json.dump(obj, fh, indent=1, sort_keys=True, default=float)
-            fh.write("\n")
-    _atomic(path, w)
-
-
-def write_chunk(path, arrays: Dict[str, np.ndarray], fmt: str = "npz"):
-    """Write one chunk atomically as a compressed npz or an hdf5 file (one dataset per key)."""
-    path = Path(path)
-    if fmt == "npz":
-        def w(tmp):
-            with open(tmp, "wb") as fh:
-                np.savez_compressed(fh, **arrays)
-    elif fmt == "hdf5":
-        h5py = _h5py()
-
-        def w(tmp):
-            with h5py.File(tmp, "w") as f:
-                for k, a in arrays.items():
-                    a = np.asarray(a)
-                    if a.dtype.kind == "U":
-                        f.create_dataset(k, data=a.astype(object), dtype=h5py.string_dtype())
-                    elif a.ndim >= 1 and a.size > 16:
-                        f.create_dataset(k, data=a, compression="gzip")
-                    else:
-                        f.create_dataset(k, data=a)
-    else:
-        raise ValueError(f"format must be npz or hdf5, got {fmt!r}")
-    _atomic(path, w)
-
-
-def _h5py():
-    try:
-        import h5py
-    except ImportError:
-        raise ValueError("format hdf5 needs h5py: pip install 'g4g_torch[hdf5]'") from None
-    return h5py
-
-
-def read_chunk(path, keys: Optional[Sequence[str]] = None, skip: Sequence[str] = ()) -> Dict[str, np.ndarray]:
-    """Read a chunk file (npz pickle-free, or hdf5) as a dict of numpy arrays (strings as unicode).
-
-    ``keys``: only these (no format check); ``skip``: all but these.
-    Raises ValueError naming the file when it is not a readable chunk file."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: chunk file not found")
-    try:
-        if path.suffix == ".h5":
-            h5py = _h5py()
-            with h5py.File(path, "r") as f:
-                data = {}
-                for k in (keys or [k for k in f.keys() if k not in skip]):
-                    ds = f[k]
-                    if h5py.check_string_dtype(ds.dtype) is not None:
-                        data[k] = np.array(ds.asstr()[()], dtype=str)
-                    else:
-                        data[k] = np.asarray(ds[()])
-        else:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in (keys or [k for k in z.files if k not in skip])}
-    except ValueError as exc:
-        if "h5py" in str(exc):
-            raise
-        raise ValueError(f"{path}: not a readable chunk file: {exc}") from None
-    except Exception as exc:
-        raise ValueError(f"{path}: not a readable chunk file: {type(exc).__name__}: {exc}") from None
-    if keys is None and str(data.get("format", "")) != FORMAT:
-        raise ValueError(f"{path}: not a g4g_torch training chunk (key 'format' is {data.get('format')!r})")
-    return data
+# chunk_path, chunk_files, write_chunk and read_chunk live in g4g_torch.data.schema
 
 
 def _chunk_ok(path: Path, config_hash: str) -> bool:
     try:
-        return str(read_chunk(path, keys=["config_hash"])["config_hash"]) == config_hash
+        d = read_chunk(path, keys=["config_hash", "file_format"])
+        return str(d["file_format"]) == FORMAT and str(d["config_hash"]) == config_hash
     except Exception:
         return False
 
@@ -571,55 +437,14 @@ class _Job:
 
 
 def _chunk_arrays(job: _Job, hand, spec: ObjectSpec, obj, unit: WorkUnit, res, controls, sim_res,
-                  sim_seconds: float, cert=None) -> Dict[str, np.ndarray]:
-    B, M = res.num, len(res.joint_names)
-    layout = ["root_x", "root_y", "root_z", "root_qw", "root_qx", "root_qy", "root_qz"] + list(res.joint_names)
-    qpos = res.qpos.numpy().astype(np.float64)
-    nan = np.full((B, 7 + M), np.nan)
-    a = {
-        "format": np.array(FORMAT), "version": np.array(job.version), "config_hash": np.array(job.config_hash),
-        "robot": np.array(res.robot), "robot_file": np.array(hand.config.model_path.name),
-        "robot_config": np.array(str(hand.config.path)),
-        "joint_names": np.array(res.joint_names), "qpos_layout": np.array(layout),
-        "method": np.array(job.cfg.method),
-        "object_id": np.array(spec.id), "object_name": np.array(obj.name),
-        "object_path": np.array("" if spec.builtin else str(obj.path)), "object_relpath": np.array(spec.relpath),
-        "object_scale": np.array(float(obj.scale)), "object_pose": np.eye(4),
-        "object_surface_samples": np.array(int(obj.num_surface_samples)),
-        "object_surface_seed": np.array(int(obj.surface_seed)),
-        "points_seed": np.array(int(unit.seed), dtype=np.int64),
-        "num_points": np.array(int(res.object_points.shape[1])),
-        "num_interior_points": np.array(int(job.cfg.solver.get("interior_points", 0))),
-        "chunk_index": np.array(unit.chunk), "num_chunks": np.array(job.n_chunks),
-        "grasp_index": np.arange(unit.start, unit.start + B, dtype=np.int64),
-        "qpos": qpos,
-        "pregrasp_qpos": nan if controls is None else np.asarray(controls[0], dtype=np.float64),
-        "squeeze_qpos": nan.copy() if controls is None else np.asarray(controls[1], dtype=np.float64),
-        "controls": np.array(controls is not None),
-        "status": np.array(res.status), "rounds": res.rounds.numpy().astype(np.int64),
-        "delta": res.delta.numpy().astype(np.float64), "escape": res.delta_norm.numpy().astype(np.float64),
-        "J": res.J.numpy().astype(np.float64),
-        "violation_nominal": res.violation["nominal"].numpy().astype(np.float64),
-        "violation_self": res.violation["self"].numpy().astype(np.float64),
-        "solve_seconds": np.array(float(res.seconds)),
-        "sim_labelled": np.array(sim_res is not None),
-    }
-    if sim_res is not None:
-        for k in ("success", "success_dro", "success_strict"):
-            a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=bool).reshape(B)
-        for k in ("displacement_m", "penetration_m", "rotation_deg"):
-            if hasattr(sim_res, k):
-                a[f"sim_{k}"] = np.asarray(getattr(sim_res, k), dtype=np.float64).reshape(B)
-        a["sim_seconds"] = np.array(float(sim_seconds))
-    a["certified"] = np.array(cert is not None)
-    if cert is not None:
-        a["certificate_escape"] = cert[0].numpy().astype(np.float64)
-        a["certificate_escape_normalised"] = cert[1].numpy().astype(np.float64)
-        a["certificate_contact_tol"] = np.array(float(job.cfg.certify_contact_tol))
-    a["store_points"] = np.array(bool(job.cfg.store_points))
-    if job.cfg.store_points:
-        a["object_points"] = res.object_points.numpy().astype(np.float32)
-    return a
+                  sim_seconds: float, cert=None, solver_cfg=None) -> Dict[str, np.ndarray]:
+    """The chunk's grasp-file arrays (:func:`g4g_torch.data.schema.grasp_arrays`)."""
+    return grasp_arrays(
+        res, hand, obj, solver_cfg if solver_cfg is not None else job.cfg.solver_cfg(), version=job.version,
+        source="generate", object_id=spec.id, object_relpath=spec.relpath, config_hash=job.config_hash,
+        chunk_index=unit.chunk, num_chunks=job.n_chunks, grasp_start=unit.start, controls=controls, sim=sim_res,
+        sim_seconds=sim_seconds, certificate=cert, certificate_contact_tol=job.cfg.certify_contact_tol,
+        store_points=job.cfg.store_points)
 
 
 def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
@@ -648,7 +473,7 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
         for unit in job.units:
             spec = job.objects[unit.obj]
             path = chunk_path(job.out, spec.id, unit.chunk, cfg.format)
-            for stale in path.parent.glob(f".{path.name}.tmp*") if path.parent.is_dir() else []:
+            for stale in stale_temporaries(path):
                 stale.unlink(missing_ok=True)  # left by a kill -9 of the process that owned this unit
             if path.exists() and _chunk_ok(path, job.config_hash):
                 stats["units_skipped"] += 1
@@ -664,7 +489,7 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
             try:
                 if cache[0] != spec.id:
                     cache = (spec.id, None)
-                    cache = (spec.id, _load(spec, cfg.scale))
+                    cache = (spec.id, _load(spec, cfg.scale, cfg.allow_large))
                 obj = cache[1]
                 res = solver.solve(obj, num_grasps=unit.size, seed=unit.seed)
             except KeyboardInterrupt:
@@ -700,7 +525,7 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
                 from g4g_torch.solver import certify_escapes
 
                 cert = certify_escapes(solver.hand, res, starts=cfg.certify_starts, contact_tol=cfg.certify_contact_tol)
-            arrays = _chunk_arrays(job, solver.hand, spec, obj, unit, res, controls, sim_res, sim_s, cert)
+            arrays = _chunk_arrays(job, solver.hand, spec, obj, unit, res, controls, sim_res, sim_s, cert, solver.cfg)
             write_chunk(path, arrays, cfg.format)
             stats["units_written"] += 1
             stats["grasps_written"] += res.num
@@ -764,7 +589,7 @@ def _prepare_out(out: Path, rc: Dict[str, object], h: str, resume: bool, mine: L
                                   f"continue it, or use a new --out")
     elif chunk_files(out):
         raise ResumeError(f"{out}: holds chunk files but no config.json; use a new --out")
-    _write_json(cfg_file, {"config_hash": h, "config": rc, "format": FORMAT})
+    atomic_json(cfg_file, {"config_hash": h, "config": rc, "format": RUN_FORMAT})
 
 
 def generate(cfg: GenerateConfig, out, shard: Optional[Tuple[int, int]] = None, resume: bool = False,
@@ -836,7 +661,7 @@ def generate(cfg: GenerateConfig, out, shard: Optional[Tuple[int, int]] = None, 
                             "solve_seconds": total["solve_seconds"], "sim_seconds": total["sim_seconds"],
                             "grasps_per_second": total["grasps_written"] / max(time.perf_counter() - t0, 1e-9),
                             "ray": ray_address}]
-        m = {"format": FORMAT + "/manifest", "version": __version__, "config_hash": h, "config": rc,
+        m = {"format": RUN_FORMAT + "/manifest", "version": __version__, "config_hash": h, "config": rc,
              "objects_root": root, "shard": None if shard is None else list(shard), "status": status_now,
              "counts": {"objects": len(objects), "objects_in_shard": len({u.obj for u in mine}),
                         "objects_failed": len(failed), "units": len(mine), "units_done": len(done),
@@ -847,7 +672,7 @@ def generate(cfg: GenerateConfig, out, shard: Optional[Tuple[int, int]] = None, 
              "failed_objects": list(failed.values()),
              "files": {"layout": "grasps/<object_id>/chunk_<c>" + _EXT[cfg.format]},
              "runs": runs}
-        _write_json(manifest_path, m)
+        atomic_json(manifest_path, m)
         return done, failed
 
     write_manifest("running")

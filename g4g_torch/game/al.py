@@ -1,8 +1,14 @@
-"""A batched augmented-Lagrangian solver whose inner problems torch.optim.LBFGS solves.
+"""A batched augmented-Lagrangian solver whose inner problems L-BFGS solves.
 
-B independent problems share one L-BFGS through a summed objective (one line search and one
-stop test for all of them), so per-sample state is kept here: the multipliers ``mu`` (B, P),
-the penalties ``rho`` (B,), the convergence masks and the best iterate of each sample.
+Per-sample state is kept here: the multipliers ``mu`` (B, P), the penalties ``rho`` (B,), the
+convergence masks and the last iterate of each sample. The inner solver is
+``settings.inner``:
+
+- ``"batched"`` (the default): :func:`g4g_torch.optim.batched_lbfgs`, one L-BFGS per sample with
+  its own history, line search and stop test, so a sample's answer does not depend on the
+  other samples of its batch;
+- ``"torch"``: the design's reference, one ``torch.optim.LBFGS`` over the summed objective of
+  the batch (one line search, one curvature history and one stop test shared by all samples).
 
 For inequality constraints ``C(w) <= 0`` the caller supplies ``g = max(C, 0)`` (B, P), and
 
@@ -23,6 +29,8 @@ from typing import Callable, Optional, Tuple
 import torch
 from torch import Tensor
 
+from g4g_torch.optim.lbfgs import LBFGSCfg, batched_lbfgs
+
 __all__ = ["ALSettings", "ALResult", "SparseViolations", "augmented_lagrangian"]
 
 
@@ -35,6 +43,7 @@ class ALSettings:
     rho_factor: float = 10.0  #: penalty growth per outer step
     rho_max: float = 1e8  #: numerical cap on the penalty
     inner_iters: int = 30  #: L-BFGS iterations per inner solve
+    inner: str = "batched"  #: inner solver: 'batched' (per-sample L-BFGS) or 'torch' (torch.optim.LBFGS)
     history_size: int = 10  #: L-BFGS memory
     omega_clip: Optional[float] = 4.0  #: |omega| is clipped to this before each inner solve
     #: (None: never). A squashed variable driven deep into the sigmoid's tail has a vanishing
@@ -149,37 +158,52 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
         w0 = omega[idx]
         if settings.omega_clip is not None:
             w0 = w0.clamp(-settings.omega_clip, settings.omega_clip)
-        w = w0.clone().requires_grad_(True)
-        opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
-                                line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
         mu_k, rho_k = mu[idx], rho[idx]
         if cs_all is not None:
             cs = cs_all[idx]
-            cs_rows = cs.unsqueeze(1)
-        else:
-            cs_rows = cs
         if on_outer is not None:
             with torch.no_grad():
                 on_outer(w0, idx)
         inner = fn_inner or fn
 
-        def closure():
-            nonlocal fevals
-            opt.zero_grad()
-            f, g = inner(w, idx)
+        def lagrangian(w, rows):
+            """L_rho (b,) of the rows ``rows`` (positions in ``idx``) at w (b, D)."""
+            f, g = inner(w, idx[rows])
+            mu_r, rho_r = mu_k[rows], rho_k[rows]
+            cs_r = cs if cs_all is None else cs[rows]
             if isinstance(g, SparseViolations):
-                v, t = g.values * (cs if cs_all is None else cs[g.rows]), g.tail * cs_rows
+                v = g.values * (cs_r if cs_all is None else cs_r[g.rows])
+                t = g.tail * (cs_r if cs_all is None else cs_r.unsqueeze(1))
                 head = P - t.shape[1]
-                loss = (f.sum() + (mu_k[g.rows, g.cols] * v + 0.5 * rho_k[g.rows] * v * v).sum()
-                        + ((mu_k[:, head:] * t).sum(1) + 0.5 * rho_k * (t * t).sum(1)).sum())
-            else:
-                g = g * cs_rows
-                loss = (f + (mu_k * g).sum(1) + 0.5 * rho_k * (g * g).sum(1)).sum()
-            loss.backward()
-            fevals += 1
-            return loss
+                pen = torch.zeros_like(f).index_add(0, g.rows, mu_r[g.rows, g.cols] * v
+                                                    + 0.5 * rho_r[g.rows] * v * v)
+                return f + pen + (mu_r[:, head:] * t).sum(1) + 0.5 * rho_r * (t * t).sum(1)
+            g = g * (cs_r if cs_all is None else cs_r.unsqueeze(1))
+            return f + (mu_r * g).sum(1) + 0.5 * rho_r * (g * g).sum(1)
 
-        opt.step(closure)
+        if settings.inner == "batched":
+            res = batched_lbfgs(lagrangian, w0, LBFGSCfg(max_iter=settings.inner_iters,
+                                                         history_size=settings.history_size))
+            fevals += res.fevals
+            w = res.x
+        elif settings.inner == "torch":
+            w = w0.clone().requires_grad_(True)
+            opt = torch.optim.LBFGS([w], lr=1.0, max_iter=settings.inner_iters, history_size=settings.history_size,
+                                    line_search_fn="strong_wolfe", tolerance_grad=1e-12, tolerance_change=1e-14)
+            rows_all = torch.arange(idx.numel(), device=dev)
+
+            def closure():
+                nonlocal fevals
+                opt.zero_grad()
+                loss = lagrangian(w, rows_all).sum()
+                loss.backward()
+                fevals += 1
+                return loss
+
+            opt.step(closure)
+        else:
+            raise ValueError(f"ALSettings.inner: {settings.inner!r} is not 'batched' or 'torch'")
+        cs_rows = cs if cs_all is None else cs.unsqueeze(1)
         with torch.no_grad():
             w_new = w.detach()
             bad = ~torch.isfinite(w_new).all(1)

@@ -26,11 +26,9 @@ import torch
 from torch import Tensor
 
 from g4g_torch.game.players import Player1, Player2, RobotState
+from g4g_torch.game.status import RUNNING, STATUS_NAMES, Status
 
 __all__ = ["IBRSettings", "IBROutcome", "ibr", "STATUS_NAMES"]
-
-STATUS_NAMES = ("converged", "cycle", "stalled", "max_rounds", "player1", "infeasible")
-RUNNING = -1
 
 
 @dataclass(frozen=True)
@@ -53,7 +51,7 @@ class IBRSettings:
 class IBROutcome:
     omega: Tensor  #: (B, D) the best iterate
     delta: Tensor  #: (B, 6) Player 2's escape against it
-    status: Tensor  #: (B,) index into STATUS_NAMES
+    status: Tensor  #: (B,) a :class:`~g4g_torch.game.status.Status` code (index into STATUS_NAMES)
     rounds: Tensor  #: (B,) rounds played
     best_round: Tensor  #: (B,) round of the returned iterate
     delta_trace: Tensor  #: (T, B) |delta^t| per round (NaN after a sample stopped)
@@ -146,17 +144,17 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         if feasible is None:
             feasible = torch.ones_like(n_new, dtype=torch.bool)
         conv = (n_new < settings.eps) & feasible
-        st[conv] = STATUS_NAMES.index("converged")
-        st[~feasible] = STATUS_NAMES.index("infeasible")
+        st[conv] = Status.CONVERGED
+        st[~feasible] = Status.INFEASIBLE
         if t >= 3:
             cyc = (~conv) & feasible & (_cos(d_new, delta_2[idx]) > settings.cycle_cos) & \
                   (_cos(d_new, delta[idx]) < settings.cycle_anti_cos)
-            st[cyc & (st == RUNNING)] = STATUS_NAMES.index("cycle")
+            st[cyc & (st == RUNNING)] = Status.CYCLE
         change = (n_new - n_old).abs() if settings.stall_on_norm else (d_new - delta[idx]).norm(dim=1)
         stall = (~conv) & feasible & (change < settings.eps_prime)
-        st[stall & (st == RUNNING)] = STATUS_NAMES.index("stalled")
+        st[stall & (st == RUNNING)] = Status.STALLED
         if t == settings.T:
-            st[st == RUNNING] = STATUS_NAMES.index("max_rounds")
+            st[st == RUNNING] = Status.MAX_ROUNDS
         status[idx] = st
         delta_2[idx] = delta[idx]
         delta[idx] = d_new
@@ -180,8 +178,8 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
             "p1_mu_norm": r1.mu_norm.detach().cpu(), "p1_rho": r1.rho.detach().cpu(),
             "p2_mu_norm": r2.mu_norm.detach().cpu(), "p2_rho": r2.rho.detach().cpu(),
             "p1_fevals": r1.fevals, "p2_fevals": r2.fevals, "p1_rescued": int(getattr(r1, "rescued", 0)),
-            "frac_converged": float((status == STATUS_NAMES.index("converged")).double().mean()),
-            "frac_cycle": float((status == STATUS_NAMES.index("cycle")).double().mean()),
+            "frac_converged": float((status == Status.CONVERGED).double().mean()),
+            "frac_cycle": float((status == Status.CYCLE).double().mean()),
             "seconds": time.perf_counter() - t0,
             "trace_all": trace[t - 1].detach().cpu(),
         }

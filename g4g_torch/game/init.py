@@ -13,8 +13,10 @@ jitter then supplies the diversity).
 """
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
+from typing import Dict, Sequence
 
 import torch
 from torch import Tensor
@@ -22,7 +24,7 @@ from torch import Tensor
 from g4g_torch.hand.model import HandModel
 from g4g_torch.util.se3 import so3_exp
 
-__all__ = ["InitSettings", "initial_poses", "back_off"]
+__all__ = ["InitSettings", "grasp_seed", "grasp_generator", "init_noise", "initial_poses", "back_off"]
 
 
 @dataclass(frozen=True)
@@ -33,8 +35,36 @@ class InitSettings:
     clearance: float = 0.005  #: palm-to-surface gap at the start, added to the config's standoff (m)
 
 
+def grasp_seed(seed: int, index: int) -> int:
+    """The seed of grasp ``index`` of a solve with ``seed``: a hash of both, so that a grasp's
+    random draws (its object cloud and its start) depend on (seed, index) only, not on the batch."""
+    h = hashlib.blake2b(f"g4g:{int(seed)}:{int(index)}".encode(), digest_size=8).digest()
+    return int.from_bytes(h, "little") & ((1 << 63) - 1)
+
+
+def grasp_generator(seed: int, index: int) -> torch.Generator:
+    """A CPU generator seeded with :func:`grasp_seed` (seed, index)."""
+    return torch.Generator().manual_seed(grasp_seed(seed, index))
+
+
+def init_noise(generators: Sequence[torch.Generator], settings: InitSettings) -> Dict[str, Tensor]:
+    """Each sample's random draws of :func:`initial_poses`, from its own generator (so that a
+    sample's start does not depend on the other samples of its batch): the signs of PCA axes
+    1 and 2 ``flips`` (B, 2), the rotation jitter ``w`` (B, 3) and the shift ``shift`` (B, 3),
+    float64 on the CPU, unscaled (standard normal)."""
+    flips, w, shift = [], [], []
+    for g in generators:
+        flips.append(torch.randint(0, 2, (2,), generator=g) * 2 - 1 if settings.flip_axes
+                     else torch.ones(2, dtype=torch.long))
+        w.append(torch.randn(3, generator=g, dtype=torch.float64) if settings.jitter_rotation > 0
+                 else torch.zeros(3, dtype=torch.float64))
+        shift.append(torch.randn(3, generator=g, dtype=torch.float64) if settings.jitter_translation > 0
+                     else torch.zeros(3, dtype=torch.float64))
+    return {"flips": torch.stack(flips), "w": torch.stack(w), "shift": torch.stack(shift)}
+
+
 def initial_poses(hand: HandModel, points: Tensor, centre: Tensor, axes: Tensor, settings: InitSettings,
-                  generator: torch.Generator):
+                  noise: Dict[str, Tensor]):
     """Per-sample initial base poses.
 
     Args:
@@ -42,7 +72,7 @@ def initial_poses(hand: HandModel, points: Tensor, centre: Tensor, axes: Tensor,
         points: (B, N, 3) object points (their extent sets the standoff).
         centre: (3,) object centre; axes: (3, 3) PCA axes as columns.
         settings: jitter.
-        generator: CPU torch.Generator (the seed of the batch).
+        noise: the samples' draws, :func:`init_noise`.
     Returns:
         (trans (B,3), rot (B,3,3)) of the base, q (B, M) initial joint angles, and the approach
         direction (B, 3) in the world.
@@ -54,13 +84,13 @@ def initial_poses(hand: HandModel, points: Tensor, centre: Tensor, axes: Tensor,
     a_palm = torch.tensor(cfg.palm.approach_vector(), dtype=dt, device=dev)
     A = axes.to(dt).to(dev).expand(B, 3, 3).clone()
     if settings.flip_axes:
-        s = (torch.randint(0, 2, (B, 2), generator=generator) * 2 - 1).to(dt).to(dev)
+        s = noise["flips"].to(dt).to(dev)
         A[:, :, 0] *= s[:, :1]
         A[:, :, 1] *= s[:, 1:]
         A[:, :, 2] *= (s[:, 0] * s[:, 1]).unsqueeze(1)  # stay right-handed
     R_palm = A @ M.T  # world <- palm
     if settings.jitter_rotation > 0:
-        w = torch.randn(B, 3, generator=generator, dtype=torch.float64).to(dt).to(dev) * settings.jitter_rotation
+        w = noise["w"].to(dt).to(dev) * settings.jitter_rotation
         R_palm = so3_exp(w) @ R_palm
     q0 = hand.q_init.to(dt).expand(B, -1).clone()
     R_bp, p_bp = hand.palm_pose(q0[:1])  # palm in base frame
@@ -72,8 +102,7 @@ def initial_poses(hand: HandModel, points: Tensor, centre: Tensor, axes: Tensor,
     back = h + cfg.init.standoff + settings.clearance
     palm_pos = c - approach * back.unsqueeze(1)
     if settings.jitter_translation > 0:
-        palm_pos = palm_pos + torch.randn(B, 3, generator=generator, dtype=torch.float64).to(dt).to(dev) \
-            * settings.jitter_translation
+        palm_pos = palm_pos + noise["shift"].to(dt).to(dev) * settings.jitter_translation
     trans = palm_pos - (R_base @ p_bp[0].unsqueeze(-1)).squeeze(-1)
     return trans, R_base, q0, approach
 

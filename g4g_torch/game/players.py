@@ -72,6 +72,9 @@ class RobotState:
         return RobotState(self.R0[idx], self.lower[idx], self.upper[idx])
 
 
+#: (m) Player 2's padding points lie this far from the object's centre (see Player2.prune)
+PRUNE_SENTINEL = 10.0
+
 #: (m) added to the self pairs' screening threshold: the float32 screen's distances (matmul
 #: form, world coordinates within a metre) round by well under a micrometre
 SELF_SCREEN_SLACK = 1e-5
@@ -778,7 +781,7 @@ class Player2:
 
         A point whose clearance to every primitive exceeds :meth:`reach` stays collision-free
         for every admissible delta, so dropping it changes no constraint (it is exact). The
-        kept points are padded per sample with copies of a kept point (harmless duplicates).
+        kept points are padded per sample with a point far away, which no primitive can reach.
 
         Returns:
             (B, N', 3) points, N' <= N.
@@ -792,7 +795,15 @@ class Player2:
             order = _gather_rows(keep)
             if order is None:
                 return points
-            return torch.gather(points, 1, order.unsqueeze(-1).expand(-1, -1, 3))
+            kept = torch.gather(points, 1, order.unsqueeze(-1).expand(-1, -1, 3))
+            # the padding: a point far out (PRUNE_SENTINEL m from the centre), clear of every
+            # primitive for every admissible twist, so that it adds no violation whatever the
+            # other samples of the batch make the padded width (a copy of a kept point would
+            # count that point's violations twice)
+            pad = torch.arange(kept.shape[1], device=points.device).unsqueeze(0) >= keep.sum(1, keepdim=True)
+            c = centre.reshape(-1, 1, 3) if centre.dim() == 2 else centre.reshape(1, 1, 3)
+            far = (c + points.new_tensor([PRUNE_SENTINEL, 0.0, 0.0])).expand(B, kept.shape[1], 3)
+            return torch.where(pad.unsqueeze(-1), far, kept)
 
     def violation(self, spheres: Tensor, sphere_radii, foci: Tensor, ellipsoid_radii, moved: Tensor,
                   floor: Optional[Tensor] = None) -> Tensor:

@@ -28,6 +28,15 @@ from torch import Tensor, nn
 __all__ = ["FusedFK"]
 
 
+def _rowwise(X: Tensor, G: Tensor, B: int) -> Tensor:
+    """(B * r, K) @ (K, N) as B products of (r, K) @ (K, N): one ``bmm`` whose per-sample
+    product has the same shape whatever B is. A plain matmul on the (B * r, K) layout lets the
+    BLAS pick its kernels by the row count, so a sample's result would change in its last bits
+    with the batch size, and a solver amplifies such bits into different answers."""
+    r = X.shape[0] // B
+    return torch.bmm(X.view(B, r, X.shape[1]), G.expand(B, *G.shape)).view(B * r, G.shape[1])
+
+
 def _matrix(t) -> np.ndarray:
     if t is None:
         return np.eye(4)
@@ -183,7 +192,7 @@ class FusedFK(nn.Module):
         out = [W]
         for k in range(self._num_levels):
             lo, hi = self._bounds[k], self._bounds[k + 1]
-            X = (W @ getattr(self, f"_G{k}")).view(B, 3, 3, (hi - lo) * 4)
+            X = _rowwise(W, getattr(self, f"_G{k}"), B).view(B, 3, 3, (hi - lo) * 4)
             W = (X * w[:, None, :, 4 * lo:4 * hi]).sum(2).reshape(B * 3, (hi - lo) * 4)
             out.append(W)
         return torch.cat(out, dim=1)
@@ -191,7 +200,7 @@ class FusedFK(nn.Module):
     def forward(self, q: Tensor) -> Tensor:
         """(B, n_joints) joint values -> (B, F, 4, 4) transforms of :attr:`frames`."""
         B, F = q.shape[0], len(self.frames)
-        top = (self.anchors(q) @ self._frames_map).view(B, 3, F, 4).transpose(1, 2)
+        top = _rowwise(self.anchors(q), self._frames_map, B).view(B, 3, F, 4).transpose(1, 2)
         bottom = self.frame_const[:, 3:].unsqueeze(0).expand(B, F, 1, 4)
         return torch.cat([top, bottom], dim=2)
 
@@ -207,4 +216,4 @@ class FusedFK(nn.Module):
         """(B, n_joints) -> (B, P, 3): the points of :meth:`point_map`, in the root frame, or
         posed by ``root`` (B, 3, 4)."""
         B = q.shape[0]
-        return (self.anchors(q, root) @ point_map).view(B, 3, -1).transpose(1, 2)
+        return _rowwise(self.anchors(q, root), point_map, B).view(B, 3, -1).transpose(1, 2)

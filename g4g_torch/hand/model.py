@@ -18,6 +18,7 @@ from torch import nn
 from g4g_torch.hand.config import HandConfig, load_hand_config
 from g4g_torch.hand.fk import FusedFK
 from g4g_torch.hand.registry import resolve_robot_config
+from g4g_torch.util.se3 import quaternion_to_matrix
 
 __all__ = ["PointSet", "HandModel"]
 
@@ -49,13 +50,7 @@ def _as_rotation(rot: torch.Tensor) -> torch.Tensor:
     if rot.dim() == 3 and rot.shape[-2:] == (3, 3):
         return rot
     if rot.dim() == 2 and rot.shape[-1] == 4:
-        q = rot / rot.norm(dim=-1, keepdim=True).clamp_min(1e-12)
-        w, x, y, z = q.unbind(-1)
-        return torch.stack([
-            1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-            2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-            2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
-        ], dim=-1).reshape(rot.shape[0], 3, 3)
+        return quaternion_to_matrix(rot)
     raise ValueError(f"rotation must have shape (B,3,3) or (B,4) (quaternion wxyz), got {tuple(rot.shape)}")
 
 
@@ -199,7 +194,8 @@ class HandModel(nn.Module):
     # ------------------------------------------------------------------ kinematics
     def full_joint_vector(self, q: torch.Tensor) -> torch.Tensor:
         """(B, M) independent joints -> (B, n_chain) all chain joints (mimic joints filled in)."""
-        return q @ self._mimic_M.T + self._mimic_b
+        M = self._mimic_M.T  # per-sample products (bmm): a sample's joints do not depend on its batch
+        return torch.bmm(q.unsqueeze(1), M.expand(q.shape[0], *M.shape)).squeeze(1) + self._mimic_b
 
     def frame_transforms(self, q: torch.Tensor) -> torch.Tensor:
         """Transforms of the point-set frames in the base frame.

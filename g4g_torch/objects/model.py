@@ -20,8 +20,22 @@ same folder (the CMapDataset / DRO-Grasp layout) is picked up automatically as
 ``convex_pieces``; each ``o`` body of that OBJ becomes one piece.
 
 Bad input raises :class:`ObjectError` (a :class:`ValueError`) whose message names
-the file (or the built-in name) and the offending value; implausible sizes give
-an :class:`ObjectWarning`.
+the file (or the built-in name) and the offending value.
+
+Sizes and units: an object whose largest extent (after ``scale``) exceeds
+:data:`MAX_OBJECT_EXTENT` (0.5 m, a few hand spans) is refused with an
+:class:`ObjectError` naming the scale and the extents (nearly always a file in
+millimetres or centimetres read as metres: ``scale=0.001`` / ``--scale 0.001``
+fixes millimetres) unless ``allow_large=True`` (``--allow-large``); one below
+:data:`MIN_OBJECT_EXTENT` (5 mm) still loads, with an :class:`ObjectWarning`
+(there is no flag for it, and a really wrong scale, say a metre file at 0.001,
+usually ends far below that and is refused as flat, with the same units hint).
+
+An open (not watertight) mesh loads with one :class:`ObjectWarning`, given when
+the object is made: the collision terms only see a point cloud sampled from the
+surface (a shell) and the simulation uses the convex pieces or hull, so a grasp
+reaching into an opening may not hold; without convex pieces its volume (and
+mass) is that of its convex hull.
 """
 from __future__ import annotations
 
@@ -46,6 +60,8 @@ __all__ = [
     "DEFAULT_NUM_SURFACE_SAMPLES",
     "DEFAULT_DENSITY",
     "PIECES_FILENAME",
+    "MAX_OBJECT_EXTENT",
+    "MIN_OBJECT_EXTENT",
     "builtin_names",
     "load_object",
 ]
@@ -61,9 +77,13 @@ PIECES_FILENAME = "coacd_allinone.obj"
 
 #: smallest extent (m) below which a mesh counts as flat
 _FLAT_EXTENT = 1e-4
-#: plausible range (m) of an object's largest extent; outside it: ObjectWarning
-_MIN_SIZE = 0.005
-_MAX_SIZE = 1.0
+#: largest extent (m) above which an object is refused (ObjectError) unless ``allow_large=True``:
+#: a few hand spans (the shipped hands span 0.15-0.3 m; the built-ins and CMapDataset's objects are
+#: at most 0.33 m). Larger is nearly always a mesh in mm / cm read as metres.
+MAX_OBJECT_EXTENT = 0.5
+#: largest extent (m) below which an object loads with an ObjectWarning (smaller than a fingertip:
+#: probably a wrong ``scale``); not refused, as there is no flag to insist
+MIN_OBJECT_EXTENT = 0.005
 
 
 class ObjectError(ValueError):
@@ -196,6 +216,44 @@ def _fmt_extents(ext) -> str:
     return "[" + ", ".join(f"{float(e):.4g}" for e in ext) + "]"
 
 
+def _scale_hint(largest: float, scale: float, is_file: bool) -> str:
+    """How to fix the size of an object of largest extent ``largest`` (m, at ``scale``): for a file,
+    the first of mm / cm / inch (too large) or x1000 / x100 / x10 (too small) that lands in range."""
+    large = largest > MAX_OBJECT_EXTENT
+    if not is_file:  # built-ins and in-memory meshes are in metres already
+        return f"its mesh is in metres: use a {'smaller' if large else 'larger'} scale (1 keeps its size)"
+    if large:
+        factors = (0.001, 0.01, 0.0254)
+        head = ("wrong units? the scale converts the file's units to metres: --scale 0.001 "
+                "(scale=0.001) for millimetres, 0.01 for centimetres")
+    else:
+        factors = (1000.0, 100.0, 10.0)
+        head = "wrong units or scale? the scale converts the file's units to metres"
+    for f in factors:
+        if MIN_OBJECT_EXTENT <= largest * f <= MAX_OBJECT_EXTENT:
+            return f"{head}; --scale {scale * f:g} would make it {largest * f:.3g} m"
+    return head
+
+
+def _open_mesh_details(m: trimesh.Trimesh) -> str:
+    """Why ``m`` is not watertight: its boundary edges and holes, edges of more than two faces."""
+    try:
+        groups = trimesh.grouping.group_rows(m.edges_sorted, require_count=1)
+        boundary = m.edges_sorted[groups] if len(groups) else np.zeros((0, 2), dtype=np.int64)
+        counts = np.unique(trimesh.grouping.hashable_rows(m.edges_sorted), return_counts=True)[1]
+        over = int((counts > 2).sum())
+        parts = []
+        if len(boundary):
+            holes = len(trimesh.graph.connected_components(boundary, min_len=1))
+            parts.append(f"{len(boundary)} boundary edge{'s' if len(boundary) != 1 else ''} around "
+                         f"{holes} hole{'s' if holes != 1 else ''}")
+        if over:
+            parts.append(f"{over} edge{'s' if over != 1 else ''} shared by more than two faces")
+        return ", ".join(parts) or "inconsistent face winding"
+    except Exception:  # pragma: no cover - the counts are a courtesy
+        return "open surface"
+
+
 class ObjectModel:
     """One rigid object in its own frame, in metres.
 
@@ -218,6 +276,9 @@ class ObjectModel:
         kg/m^3, for :attr:`mass`.
     pieces_path:
         Where ``convex_pieces`` came from (informational).
+    allow_large:
+        Accept a largest extent (after ``scale``) above :data:`MAX_OBJECT_EXTENT`;
+        else :class:`ObjectError` naming the scale, the extents and a fitting scale.
 
     Attributes
     ----------
@@ -237,6 +298,7 @@ class ObjectModel:
         surface_seed: int = 0,
         density: float = DEFAULT_DENSITY,
         pieces_path: str | os.PathLike | None = None,
+        allow_large: bool = False,
     ):
         self.path = None if path is None else str(path)
         self.name = str(name) if name is not None else (Path(self.path).stem if self.path else "object")
@@ -260,10 +322,23 @@ class ObjectModel:
             m.apply_scale(self.scale)
 
         ext = m.extents
+        largest = float(ext.max())
         if float(ext.min()) < _FLAT_EXTENT:
+            tiny = ""
+            if largest < MIN_OBJECT_EXTENT:
+                tiny = (f"; the whole object is tiny at scale {self.scale:g} (largest {largest:.3g} m): "
+                        + _scale_hint(largest, self.scale, self.path is not None))
             raise ObjectError(
                 f"{label}: mesh is flat (zero volume): extents {_fmt_extents(ext)} m, "
-                f"smallest {float(ext.min()):.3g} m < {_FLAT_EXTENT:g} m"
+                f"smallest {float(ext.min()):.3g} m < {_FLAT_EXTENT:g} m{tiny}"
+            )
+        if largest > MAX_OBJECT_EXTENT and not allow_large:
+            flag = "--allow-large (allow_large=True)"
+            raise ObjectError(
+                f"{label}: object is too large to grasp at scale {self.scale:g}: extents "
+                f"{_fmt_extents(ext)} m, largest {largest:.4g} m > {MAX_OBJECT_EXTENT:g} m (a few hand "
+                f"spans); {_scale_hint(largest, self.scale, self.path is not None)}; to grasp it at "
+                f"this size anyway pass {flag}"
             )
         try:
             with np.errstate(all="ignore"):  # degenerate hulls divide by ~0 inside trimesh
@@ -279,14 +354,11 @@ class ObjectModel:
                 f"with extents {_fmt_extents(ext)} m"
             )
         self._hull_volume = hull_volume
-        largest = float(ext.max())
-        if largest > _MAX_SIZE or largest < _MIN_SIZE:
-            kind = "large" if largest > _MAX_SIZE else "small"
-            hint = "e.g. --scale 0.001 for millimetres" if kind == "large" else "e.g. --scale 10"
+        if largest < MIN_OBJECT_EXTENT:
             warnings.warn(
-                f"{label}: object is implausibly {kind} for grasping: extents "
-                f"{_fmt_extents(ext)} m (largest {largest:.4g} m, expected "
-                f"{_MIN_SIZE:g}-{_MAX_SIZE:g} m); check the units and pass --scale ({hint})",
+                f"{label}: object is implausibly small for grasping at scale {self.scale:g}: extents "
+                f"{_fmt_extents(ext)} m (largest {largest:.4g} m < {MIN_OBJECT_EXTENT:g} m); "
+                f"{_scale_hint(largest, self.scale, self.path is not None)}",
                 ObjectWarning,
                 stacklevel=3,
             )
@@ -301,6 +373,23 @@ class ObjectModel:
                 q.apply_scale(self.scale)
             pieces.append(q)
         self.convex_pieces = pieces
+        if not m.is_watertight:  # once per object, here; volume / mass say nothing more
+            if pieces:
+                sim = (f"its {len(pieces)} convex pieces"
+                       + (f" ({Path(self.pieces_path).name})" if self.pieces_path else ""))
+                vol = ""
+            else:
+                sim = "a CoACD decomposition (if the coacd package is installed) or else its convex hull"
+                vol = (f"; without convex pieces its volume and mass are its convex hull's "
+                       f"({hull_volume:.4g} m^3, an over-estimate for non-convex objects)"
+                       + (f": put a {PIECES_FILENAME} beside the mesh" if self.path else ""))
+            warnings.warn(
+                f"{label}: mesh is not watertight ({_open_mesh_details(m)}); the collision terms see "
+                f"only a point cloud sampled from its surface (a shell) and the simulation uses {sim}, "
+                f"so a grasp reaching into an opening may not hold{vol}",
+                ObjectWarning,
+                stacklevel=3,
+            )
 
         pts, face_idx = trimesh.sample.sample_surface(m, int(num_surface_samples), seed=self.surface_seed)
         self.surface_points = torch.as_tensor(np.asarray(pts), dtype=torch.float32)
@@ -322,6 +411,7 @@ class ObjectModel:
         surface_seed: int = 0,
         pieces=None,
         density: float = DEFAULT_DENSITY,
+        allow_large: bool = False,
     ) -> "ObjectModel":
         """Load a mesh file (stl, obj, ply, glb; a glb/scene is concatenated).
 
@@ -329,6 +419,10 @@ class ObjectModel:
         its bodies is one convex piece); a path loads that file's bodies; a
         sequence of ``Trimesh`` is used as given; False means no pieces.
         Pieces are in the mesh file's units and get the same ``scale``.
+
+        An object larger than :data:`MAX_OBJECT_EXTENT` after ``scale`` raises
+        :class:`ObjectError` (wrong units?) unless ``allow_large=True``; an open
+        mesh gives one :class:`ObjectWarning` (see the module's docstring).
         """
         p = Path(path)
         label = str(path)
@@ -364,6 +458,7 @@ class ObjectModel:
             surface_seed=surface_seed,
             density=density,
             pieces_path=pieces_path,
+            allow_large=allow_large,
         )
 
     @classmethod
@@ -374,8 +469,10 @@ class ObjectModel:
         num_surface_samples: int = DEFAULT_NUM_SURFACE_SAMPLES,
         surface_seed: int = 0,
         density: float = DEFAULT_DENSITY,
+        allow_large: bool = False,
     ) -> "ObjectModel":
-        """A built-in object (see :data:`BUILTIN_OBJECTS`), generated in code."""
+        """A built-in object (see :data:`BUILTIN_OBJECTS`), generated in code (``allow_large``:
+        as for :meth:`from_file`, for a ``scale`` that makes it larger than :data:`MAX_OBJECT_EXTENT`)."""
         if name not in BUILTIN_OBJECTS:
             raise ObjectError(
                 f"{name!r}: unknown built-in object; built-ins: {', '.join(BUILTIN_OBJECTS)}"
@@ -390,6 +487,7 @@ class ObjectModel:
             num_surface_samples=num_surface_samples,
             surface_seed=surface_seed,
             density=density,
+            allow_large=allow_large,
         )
 
     # --------------------------------------------------------------- properties
@@ -417,7 +515,8 @@ class ObjectModel:
         """Volume in m^3.
 
         ``mesh.volume`` when the mesh is watertight; else the sum of the convex
-        pieces' volumes; else the convex-hull volume (with an ObjectWarning).
+        pieces' volumes; else the convex-hull volume (the ObjectWarning given when
+        the object was made says so).
         """
         if self._volume is None:
             if self.is_watertight:
@@ -426,13 +525,6 @@ class ObjectModel:
                 v = float(sum(abs(float(p.volume)) for p in self.convex_pieces))
             else:
                 v = self._hull_volume
-                warnings.warn(
-                    f"{self._label}: mesh is not watertight and has no convex pieces; "
-                    f"using its convex hull volume {v:.4g} m^3 (an over-estimate for "
-                    f"non-convex objects)",
-                    ObjectWarning,
-                    stacklevel=2,
-                )
             self._volume = v
         return self._volume
 
@@ -646,13 +738,18 @@ class ObjectModel:
         )
 
 
-def load_object(name_or_path: str | os.PathLike, scale: float = 1.0, **kw) -> ObjectModel:
-    """A built-in by name, or a mesh file by path (extra keywords go to the loader)."""
+def load_object(name_or_path: str | os.PathLike, scale: float = 1.0, allow_large: bool = False,
+                **kw) -> ObjectModel:
+    """A built-in by name, or a mesh file by path (extra keywords go to the loader).
+
+    ``allow_large``: accept an object larger than :data:`MAX_OBJECT_EXTENT` after ``scale``
+    (else :class:`ObjectError`, which suggests a ``scale``).
+    """
     if isinstance(name_or_path, str) and name_or_path in BUILTIN_OBJECTS:
-        return ObjectModel.builtin(name_or_path, scale=scale, **kw)
+        return ObjectModel.builtin(name_or_path, scale=scale, allow_large=allow_large, **kw)
     p = Path(name_or_path)
     if p.exists():
-        return ObjectModel.from_file(p, scale=scale, **kw)
+        return ObjectModel.from_file(p, scale=scale, allow_large=allow_large, **kw)
     raise ObjectError(
         f"{str(name_or_path)!r}: neither a built-in object nor an existing file; "
         f"built-ins: {', '.join(BUILTIN_OBJECTS)}"

@@ -40,7 +40,7 @@ __all__ = ["LBFGSCfg", "LBFGSResult", "BatchedLBFGS", "batched_lbfgs"]
 #: ``fun(x, idx) -> f``: x (b, n) with ``requires_grad``, idx (b,) long sample indices, f (b,).
 Objective = Callable[[Tensor, Tensor], Tensor]
 
-_LINE_SEARCHES = ("strong_wolfe", "fixed")
+_LINE_SEARCHES = ("armijo", "strong_wolfe", "fixed")
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ class LBFGSCfg:
     history_size: int = 10
     tolerance_grad: float = 1e-12
     tolerance_change: float = 1e-14
-    line_search: str = "strong_wolfe"
+    line_search: str = "armijo"
     step_scales: tuple = (1.0, 0.5, 0.25, 0.1, 0.01)
     c1: float = 1e-4
     c2: float = 0.9
@@ -346,6 +346,48 @@ def _strong_wolfe(fun: Objective, x: Tensor, idx: Tensor, t: Tensor, d: Tensor, 
     return t_out, f_out, g_out, calls
 
 
+def _armijo(fun: Objective, x: Tensor, idx: Tensor, t: Tensor, d: Tensor, f: Tensor, g: Tensor,
+            gtd: Tensor, search: Tensor, cfg: LBFGSCfg) -> Tuple[Tensor, Tensor, Tensor, int]:
+    """Per-sample backtracking line search on the sufficient-decrease (Armijo) condition.
+
+    Every searching sample tries its step ``t``; a sample whose trial fails
+    ``f(x + t d) <= f + c1 t g'd`` tries the minimiser of the quadratic through f, g'd and the
+    failed value, kept within [0.1 t, 0.5 t], up to ``max_ls`` times; one that never passes
+    stays put (``t = 0``). Each round evaluates, in one batched call, only the samples that
+    still search. The L-BFGS step is usually accepted at once, so most iterations cost one
+    call where the strong-Wolfe search (whose rounds are the most that any sample of the batch
+    needs) costs several; a curvature pair with ``y's <= 1e-10`` is skipped, as always.
+
+    Args/Returns: as :func:`_strong_wolfe`.
+    """
+    c1 = cfg.c1
+    t = torch.where(search, t, torch.zeros_like(t))
+    f_out, g_out = f.clone(), g.clone()
+    todo = search.clone()
+    calls = 0
+    for _ in range(cfg.max_ls + 1):
+        rows = todo.nonzero().squeeze(1)
+        if rows.numel() == 0:
+            break
+        t_r = t.index_select(0, rows)
+        x_try = x.index_select(0, rows) + t_r.unsqueeze(-1) * d.index_select(0, rows)
+        fe, ge = _eval(fun, x_try, idx.index_select(0, rows))
+        fe, ge = _sanitize(fe, ge)
+        calls += 1
+        f_r, gtd_r = f.index_select(0, rows), gtd.index_select(0, rows)
+        ok = fe <= f_r + c1 * t_r * gtd_r
+        f_out.index_copy_(0, rows, torch.where(ok, fe, f_r))
+        g_out.index_copy_(0, rows, _sel(ok, ge, g.index_select(0, rows)))
+        # the quadratic's minimiser from f, g'd at 0 and fe at t; within [0.1 t, 0.5 t]
+        den = 2.0 * (fe - f_r - gtd_r * t_r)
+        quad = torch.where(torch.isfinite(den) & (den > 0), -gtd_r * t_r * t_r / den, 0.5 * t_r)
+        t_next = torch.minimum(torch.maximum(quad, 0.1 * t_r), 0.5 * t_r)
+        t.index_copy_(0, rows, torch.where(ok, t_r, t_next))
+        todo.index_copy_(0, rows, ~ok)
+    t = torch.where(todo, torch.zeros_like(t), t)  # never passed: no step
+    return t, f_out, g_out, calls
+
+
 def _fixed_search(fun: Objective, x: Tensor, idx: Tensor, t: Tensor, d: Tensor, f: Tensor, g: Tensor,
                   gtd: Tensor, search: Tensor, cfg: LBFGSCfg,
                   scales: Optional[Tensor] = None) -> Tuple[Tensor, Tensor, Tensor, int]:
@@ -444,6 +486,8 @@ def batched_lbfgs(fun: Objective, x0: Tensor, cfg: LBFGSCfg = LBFGSCfg(),
     compact the active rows, plus one per line-search round.
     """
     idx = _check(x0, cfg, idx)
+    if cfg.line_search == "armijo":
+        return _lbfgs_armijo(fun, x0, cfg, idx)
     B, n = x0.shape
     m = cfg.history_size
     x = x0.detach().clone()
@@ -454,6 +498,8 @@ def batched_lbfgs(fun: Objective, x0: Tensor, cfg: LBFGSCfg = LBFGSCfg(),
         return LBFGSResult(out_x, x.new_zeros(0), out_iters, 0, out_conv)
     if cfg.line_search == "strong_wolfe":
         line_search = _strong_wolfe
+    elif cfg.line_search == "armijo":
+        line_search = _armijo
     else:
         scales = torch.as_tensor(cfg.step_scales, dtype=x.dtype, device=x.device)
         line_search = partial(_fixed_search, scales=scales)
@@ -541,6 +587,117 @@ def batched_lbfgs(fun: Objective, x0: Tensor, cfg: LBFGSCfg = LBFGSCfg(),
         b = keep.numel()
         pos, sid, x, f, g, g_prev, d, t = (v.index_select(0, keep) for v in (pos, sid, x, f, g, g_prev, d, t))
         S, Y, rho, count, h_diag, its = (v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its))
+
+    return LBFGSResult(out_x, out_f, out_iters, fevals, out_conv)
+
+
+def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBFGSResult:
+    """L-BFGS with a per-sample backtracking (Armijo) line search, in rounds of one batched call.
+
+    Every round evaluates each active sample once, at its next trial point, whatever phase it
+    is in: the first trial of a new iteration for one sample, a backtracking step for another.
+    So a sample that needs to backtrack holds nobody up, and the number of calls is about the
+    largest number of evaluations that any one sample needs (not the sum over iterations of the
+    largest per iteration, as with a line search that runs to its end before the next step).
+    Each sample's sequence of trial points is that of the sample solved alone.
+
+    Per sample: first direction ``-g`` with step ``min(1, 1/|g|_1)``; later the two-loop
+    direction with ``gamma = s'y / y'y`` and step 1. A trial ``x + t d`` is accepted when
+    ``f(x + t d) <= f + c1 t g'd``; otherwise ``t`` becomes the minimiser of the quadratic
+    through f, g'd and the failed value, within [0.1 t, 0.5 t] (at most ``max_ls`` times per
+    iteration, then the sample stops). A pair (s, y) is stored when ``y's > 1e-10``.
+    """
+    B, n = x0.shape
+    m = cfg.history_size
+    dev, dt = x0.device, x0.dtype
+    x = x0.detach().clone()
+    f, g = _eval(fun, x, idx)
+    f, g = _sanitize(f, g)
+    fevals = 1
+    out_x, out_f = x.clone(), f.clone()
+    out_iters = torch.zeros(B, dtype=torch.long, device=dev)
+    finite = torch.isfinite(f)
+    out_conv = finite & (g.abs().amax(-1) <= cfg.tolerance_grad)
+    alive = finite & ~out_conv if cfg.max_iter > 0 else torch.zeros_like(out_conv)
+    out_f = torch.where(finite, f, torch.full_like(f, float("inf")))
+
+    keep = alive.nonzero().squeeze(1)
+    pos, sid = keep, idx.index_select(0, keep)
+    x, f, g = x.index_select(0, keep), f.index_select(0, keep), g.index_select(0, keep)
+    b = keep.numel()
+    S = x.new_zeros(b, m, n)
+    Y = x.new_zeros(b, m, n)
+    rho = x.new_zeros(b, m)
+    count = torch.zeros(b, dtype=torch.long, device=dev)
+    h_diag = x.new_ones(b)
+    its = torch.zeros(b, dtype=torch.long, device=dev)
+    ls = torch.zeros(b, dtype=torch.long, device=dev)  # backtracks in the current iteration
+    new_dir = torch.ones(b, dtype=torch.bool, device=dev)  # the sample starts an iteration
+    d = torch.zeros_like(x)
+    t = x.new_zeros(b)
+    gtd = x.new_zeros(b)
+
+    while b:
+        # ---- new iterations: direction, first trial step ----
+        first = new_dir & (count == 0) & (its == 0)
+        d_new = torch.where(first.unsqueeze(-1), g.neg(), _two_loop(g, S, Y, rho, count, h_diag))
+        d = _sel(new_dir, d_new, d)
+        t0 = torch.where(first, (1.0 / g.abs().sum(-1)).clamp(max=1.0), torch.ones_like(t))
+        t = torch.where(new_dir, t0, t)
+        gtd = torch.where(new_dir, _dot(g, d), gtd)
+        bad = new_dir & ~(gtd < -cfg.tolerance_change)  # no descent (or not finite): converged
+        ls = torch.where(new_dir, torch.zeros_like(ls), ls)
+        new_dir = torch.zeros_like(new_dir)
+
+        # ---- one batched evaluation of every active sample's trial point ----
+        x_try = x + t.unsqueeze(-1) * d
+        fe, ge = _eval(fun, x_try, sid)
+        fe, ge = _sanitize(fe, ge)
+        fevals += 1
+        ok = ~bad & (fe <= f + cfg.c1 * t * gtd) & torch.isfinite(x_try).all(-1)
+
+        # accepted: the curvature pair, the new point, the stop tests
+        s = x_try - x
+        y = ge - g
+        ys = _dot(y, s)
+        upd = ok & (ys > 1e-10)
+        S = _sel(upd, torch.cat([S[:, 1:], s.unsqueeze(1)], 1), S)
+        Y = _sel(upd, torch.cat([Y[:, 1:], y.unsqueeze(1)], 1), Y)
+        rho = _sel(upd, torch.cat([rho[:, 1:], (1.0 / ys).unsqueeze(1)], 1), rho)
+        count = torch.where(upd, (count + 1).clamp(max=m), count)
+        h_diag = torch.where(upd, ys / _dot(y, y), h_diag)
+        f_prev = f
+        x = _sel(ok, x_try, x)
+        f = torch.where(ok, fe, f)
+        g = _sel(ok, ge, g)
+        its = its + ok.long()
+        conv_ok = ok & ((g.abs().amax(-1) <= cfg.tolerance_grad)
+                        | (s.abs().amax(-1) <= cfg.tolerance_change)
+                        | ((f - f_prev).abs() < cfg.tolerance_change))
+
+        # rejected: backtrack
+        den = 2.0 * (fe - f - gtd * t)
+        quad = torch.where(torch.isfinite(den) & (den > 0), -gtd * t * t / den, 0.5 * t)
+        t = torch.where(ok, t, torch.minimum(torch.maximum(quad, 0.1 * t), 0.5 * t))
+        ls = ls + (~ok).long()
+        stuck = ~ok & ~bad & (ls > cfg.max_ls)
+
+        # ---- record, stop, compact ----
+        better = ok & (f <= out_f.index_select(0, pos))
+        out_x.index_copy_(0, pos, _sel(better, x, out_x.index_select(0, pos)))
+        out_f.index_copy_(0, pos, torch.where(better, f, out_f.index_select(0, pos)))
+        out_iters.index_copy_(0, pos, its)
+        conv = bad | conv_ok | stuck
+        out_conv.index_copy_(0, pos, conv)
+        done = conv | (ok & (its >= cfg.max_iter))
+        new_dir = ok
+        keep = (~done).nonzero().squeeze(1)  # the per-round host sync
+        if keep.numel() == b:
+            continue
+        b = keep.numel()
+        pos, sid, x, f, g, d, t, gtd = (v.index_select(0, keep) for v in (pos, sid, x, f, g, d, t, gtd))
+        S, Y, rho, count, h_diag, its, ls, new_dir = (
+            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, new_dir))
 
     return LBFGSResult(out_x, out_f, out_iters, fevals, out_conv)
 

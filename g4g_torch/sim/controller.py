@@ -23,15 +23,11 @@ __all__ = ["grasp_controls", "closing_signs", "quat_to_mat"]
 
 
 def quat_to_mat(q: np.ndarray) -> np.ndarray:
-    """(..., 4) wxyz quaternions -> (..., 3, 3) rotation matrices (normalised first)."""
-    q = np.asarray(q, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    """(..., 4) wxyz quaternions -> (..., 3, 3) rotation matrices (normalised first); kept for
+    callers of this name: :func:`g4g_torch.util.se3.quaternion_to_matrix_np`."""
+    from g4g_torch.util.se3 import quaternion_to_matrix_np
+
+    return quaternion_to_matrix_np(q)
 
 
 def _link_points(m: mujoco.MjModel):
@@ -66,7 +62,9 @@ def closing_signs(hand_cfg, qpos: np.ndarray, object_center: np.ndarray) -> np.n
     c = np.asarray(object_center, dtype=np.float64).reshape(3)
     N = qpos.shape[0]
     out = np.zeros((N, len(joints)))
-    R_root = quat_to_mat(qpos[:, 3:7])
+    from g4g_torch.util.se3 import quaternion_to_matrix_np
+
+    R_root = quaternion_to_matrix_np(qpos[:, 3:7])
     for i in range(N):
         q_all = M_mimic @ qpos[i, 7:] + b_mimic
         d.qpos[:] = m.qpos0

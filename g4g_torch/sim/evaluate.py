@@ -35,15 +35,16 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import mujoco
 import numpy as np
 
-from g4g_torch.sim.controller import grasp_controls, quat_to_mat
+from g4g_torch.sim.controller import grasp_controls
 from g4g_torch.sim.scene import Scene, SimError, build_scene, set_contact
 
-__all__ = ["SimConfig", "SimResult", "PROTOCOLS", "grasp_controls", "evaluate", "evaluate_file",
+__all__ = ["SimConfig", "SimResult", "PROTOCOLS", "grasp_controls", "evaluate", "evaluate_file", "evaluate_files",
+           "load_eval_inputs",
            "simulate", "penetration_depth", "get_scene", "SimError"]
 
 #: protocol name -> (friction, force scale)
@@ -384,69 +385,59 @@ def evaluate(hand_cfg, obj, qpos: np.ndarray, cfg: SimConfig = SimConfig(), work
 # ----------------------------------------------------------------------------- grasp files
 
 
-def _key(data, path, key):
-    if key not in data:
-        raise ValueError(f"{path}: key {key!r} is missing from the grasp file")
-    return data[key]
+def load_eval_inputs(path, cache: Optional[dict] = None):
+    """(data, hand_cfg, obj, qpos (N, 7+M) in the object's frame) from one grasp file: a
+    ``g4g grasp`` file or a ``g4g generate`` chunk, in any format :mod:`g4g_torch.data.schema`
+    reads (it validates the file and names the bad key).
 
-
-def load_eval_inputs(path):
-    """(data, hand_cfg, obj, qpos (N, 7+M) in the object's frame) from a grasp file."""
+    ``cache``: a dict kept across calls, so that the files of one robot and object share one
+    HandConfig and one ObjectModel (and so one compiled scene)."""
+    from g4g_torch.data.schema import check_hand, hand_config_path, load_object_of, object_source, read_grasps
     from g4g_torch.hand.config import load_hand_config
-    from g4g_torch.data.schema import load_grasps
-    from g4g_torch.objects import load_object
-    from g4g_torch.hand.registry import list_robots, resolve_robot_config
 
     path = Path(path)
-    data = load_grasps(path)
-    robot = str(_key(data, path, "robot"))
-    if robot in list_robots():
-        cfg_path = resolve_robot_config(robot)
-    else:
-        cfg_path = Path(str(_key(data, path, "robot_config")))
-        if not cfg_path.is_file():
-            raise ValueError(f"{path}: robot {robot!r} is not a shipped robot and its config "
-                             f"{str(cfg_path)!r} (key 'robot_config') was not found")
-    hand_cfg = load_hand_config(cfg_path)
-    rf = str(data.get("robot_file", ""))
-    if rf and rf != hand_cfg.model_path.name:
-        raise ValueError(f"{path}: key 'robot_file' is {rf!r} but robot {robot!r} now uses "
-                         f"{hand_cfg.model_path.name!r}; the grasps were made on another model")
-    jn = [str(s) for s in _key(data, path, "joint_names")]
-    if jn != list(hand_cfg.joint_names):
-        raise ValueError(f"{path}: key 'joint_names' does not match robot {robot!r}'s joints")
-    qpos = np.asarray(_key(data, path, "qpos"), dtype=np.float64)
-    if qpos.ndim != 2 or qpos.shape[1] != 7 + len(jn):
-        raise ValueError(f"{path}: key 'qpos' has shape {qpos.shape}, expected (N, {7 + len(jn)})")
-    name = str(data.get("object_path", "")) or str(_key(data, path, "object_name"))
-    obj = load_object(name, scale=float(data.get("object_scale", 1.0)),
-                      num_surface_samples=int(data.get("object_surface_samples", 65536)),
-                      surface_seed=int(data.get("object_surface_seed", 0)))
-    pose = np.asarray(data.get("object_pose", np.eye(4)), dtype=np.float64)
-    if pose.shape != (4, 4) or not np.isfinite(pose).all():
-        raise ValueError(f"{path}: key 'object_pose' must be a finite 4x4 matrix, got shape {pose.shape}")
+    data = read_grasps(path)
+    cache = {} if cache is None else cache
+    hkey = ("hand", str(hand_config_path(data, path)))
+    if hkey not in cache:
+        cache[hkey] = load_hand_config(hkey[1])
+    hand_cfg = check_hand(data, cache[hkey], path)
+    okey = ("object",) + object_source(data)
+    if okey not in cache:
+        cache[okey] = load_object_of(data)
+    obj = cache[okey]
+    qpos = np.asarray(data["qpos"], dtype=np.float64)
+    pose = np.asarray(data["object_pose"], dtype=np.float64)
+    if not np.isfinite(pose).all():
+        raise ValueError(f"{path}: key 'object_pose' must be a finite 4x4 matrix")
     if not np.allclose(pose, np.eye(4)):  # express the hand in the object's frame
+        from g4g_torch.util.se3 import matrix_to_quaternion_np, quaternion_to_matrix_np
+
         Ro, to = pose[:3, :3], pose[:3, 3]
-        R = quat_to_mat(qpos[:, 3:7])
+        R = quaternion_to_matrix_np(qpos[:, 3:7])
         qpos = qpos.copy()
         qpos[:, :3] = (qpos[:, :3] - to) @ Ro
-        qpos[:, 3:7] = _mat_to_quat(np.einsum("ji,njk->nik", Ro, R))
+        qpos[:, 3:7] = matrix_to_quaternion_np(np.einsum("ji,njk->nik", Ro, R))
     return data, hand_cfg, obj, qpos
 
 
-def _mat_to_quat(R: np.ndarray) -> np.ndarray:
-    out = np.empty((R.shape[0], 4))
-    for i, r in enumerate(R):
-        q = np.empty(4)
-        mujoco.mju_mat2Quat(q, np.ascontiguousarray(r).ravel())
-        out[i] = q
-    return out
-
-
-def evaluate_file(path, cfg: SimConfig = SimConfig(), workers: int = 1) -> Tuple[dict, SimResult]:
-    """(the grasp file's arrays, SimResult) for every sample of a grasp file."""
-    data, hand_cfg, obj, qpos = load_eval_inputs(path)
+def evaluate_file(path, cfg: SimConfig = SimConfig(), workers: int = 1, cache: Optional[dict] = None
+                  ) -> Tuple[dict, SimResult]:
+    """(the grasp file's arrays, SimResult) for every sample of one grasp file (or chunk)."""
+    data, hand_cfg, obj, qpos = load_eval_inputs(path, cache)
     if qpos.shape[0] == 0:
         raise ValueError(f"{path}: key 'qpos' holds no samples")
     return data, evaluate(hand_cfg, obj, qpos, cfg, workers=workers)
 
+
+def evaluate_files(path, cfg: SimConfig = SimConfig(), workers: int = 1) -> List[Tuple[Path, dict, SimResult]]:
+    """[(file, its arrays, SimResult)] for every grasp file of ``path``: a grasp file, a chunk,
+    or a whole ``g4g generate`` output folder (:func:`g4g_torch.data.schema.grasp_files`)."""
+    from g4g_torch.data.schema import grasp_files
+
+    cache: dict = {}
+    out = []
+    for f in grasp_files(path):
+        data, res = evaluate_file(f, cfg, workers=workers, cache=cache)
+        out.append((f, data, res))
+    return out

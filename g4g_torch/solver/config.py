@@ -33,6 +33,9 @@ class GraspSolverCfg:
     rho_factor: float = 10.0
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
+    inner_solver: str = "batched"  #: both players' inner solver: 'batched' (one L-BFGS per sample,
+    #: g4g_torch.optim.batched_lbfgs: a grasp does not depend on its batch) or 'torch' (the design's
+    #: reference, torch.optim.LBFGS over the batch's summed objective)
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
     #: README, "Per-hand solver defaults"); GraspSolver.cfg holds the value used
@@ -149,11 +152,11 @@ class GraspSolverCfg:
                           rho_factor=self.rho_factor, rho_max=self.rho_max,
                           inner_iters=self.inner_iters if self.p1_inner_iters is None else int(self.p1_inner_iters),
                           constraint_scale=self.p1_constraint_scale, min_outer=self.p1_min_outer,
-                          feasible_stop_min_outer=self.p1_feasible_stop_min_outer)
+                          feasible_stop_min_outer=self.p1_feasible_stop_min_outer, inner=self.inner_solver)
 
     def p2_settings(self) -> ALSettings:
         return ALSettings(tol=self.phi_tol, rel_improvement=self.rel_improvement, max_outer=self.W2, rho0=self.rho0,
                           rho_factor=self.rho_factor, rho_max=self.rho_max, inner_iters=self.inner_iters,
-                          min_outer=self.p2_min_outer)
+                          min_outer=self.p2_min_outer, inner=self.inner_solver)
 
 

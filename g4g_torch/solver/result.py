@@ -7,7 +7,7 @@ from typing import Dict, List
 import torch
 from torch import Tensor
 
-from g4g_torch.game.ibr import STATUS_NAMES
+from g4g_torch.game.status import STATUS_NAMES
 
 __all__ = ["GraspResult"]
 
@@ -22,7 +22,8 @@ class GraspResult:
     root_pos: Tensor  #: (B, 3) base translation (m)
     root_quat: Tensor  #: (B, 4) base rotation, quaternion wxyz
     joint_angles: Tensor  #: (B, M) in joint_names order
-    status: List[str]  #: per sample: converged, cycle, stalled, max_rounds, or player1
+    status: List[str]  #: per sample, a name of :data:`~g4g_torch.game.status.STATUS_NAMES`: converged,
+    #: cycle, stalled, max_rounds, player1 or infeasible
     rounds: Tensor  #: (B,) IBR rounds played
     delta: Tensor  #: (B, 6) Player 2's last escape against the returned grasp (NaN for player1;
     #: use :func:`certify` for an escape that does not depend on the method)

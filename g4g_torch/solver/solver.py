@@ -15,7 +15,7 @@ import torch
 
 from g4g_torch.hand.model import HandModel
 from g4g_torch.game.ibr import STATUS_NAMES, IBRSettings, ibr
-from g4g_torch.game.init import InitSettings, back_off, initial_poses, rotation_window
+from g4g_torch.game.init import InitSettings, back_off, grasp_generator, init_noise, initial_poses, rotation_window
 from g4g_torch.objects import ObjectModel
 from g4g_torch.game.players import Player1, Player2, RobotState
 from g4g_torch.util.runtime import tune_malloc
@@ -73,25 +73,31 @@ class GraspSolver:
     def device(self):
         return self.hand.device
 
-    def prepare(self, obj: ObjectModel, num_grasps: int, seed: int, with_normals: bool = False):
+    def prepare(self, obj: ObjectModel, num_grasps: int, seed: int, with_normals: bool = False,
+                first_index: int = 0):
         """Object clouds, bounds and initial omega_R for a batch: (points (B, N, 3), centre (B, 3),
         state, omega0 (B, D)), and with ``with_normals`` the points' outward normals (B, N, 3) last
-        (zeros for interior points; the same draws either way)."""
+        (zeros for interior points; the same draws either way).
+
+        Grasp k of the batch is grasp ``first_index + k`` of ``seed``: its cloud and its start come
+        from its own generator (:func:`~g4g_torch.game.init.grasp_generator`), so they do not
+        depend on the batch size."""
         cfg, hand = self.cfg, self.hand
         dt, dev = self.dtype, self.device
-        g = torch.Generator().manual_seed(int(seed))
-        points = obj.sample_cloud(cfg.num_points, int(cfg.interior_points), generator=g, batch=num_grasps,
-                                  dtype=dt, return_normals=with_normals)
+        gens = [grasp_generator(int(seed), int(first_index) + k) for k in range(num_grasps)]
+        clouds = [obj.sample_cloud(cfg.num_points, int(cfg.interior_points), generator=g, dtype=dt,
+                                   return_normals=with_normals) for g in gens]
         normals = None
         if with_normals:
-            points, normals = points[0].to(dev), points[1].to(dev)
+            points = torch.stack([c[0] for c in clouds]).to(dev)
+            normals = torch.stack([c[1] for c in clouds]).to(dev)
         else:
-            points = points.to(dev)
+            points = torch.stack(clouds).to(dev)
         centre, axes = obj.pca_frame()
         centre = centre.to(dtype=dt, device=dev)
         axes = axes.to(dtype=dt, device=dev)
         init = InitSettings(jitter_rotation=cfg.jitter_rotation, jitter_translation=cfg.jitter_translation)
-        trans, R0, q0, approach = initial_poses(hand, points, centre, axes, init, g)
+        trans, R0, q0, approach = initial_poses(hand, points, centre, axes, init, init_noise(gens, init))
         trans = back_off(hand, trans, R0, q0, points, approach)
         B, M = num_grasps, hand.dof
         tw = hand.config.init.translation_window
@@ -106,22 +112,24 @@ class GraspSolver:
         return points, centre.expand(B, 3).contiguous(), state, omega0
 
     def solve(self, obj: ObjectModel, num_grasps: int = 8, seed: int = 0,
-              on_round: Optional[Callable[[int, Dict], None]] = None) -> GraspResult:
-        """Synthesise ``num_grasps`` grasps of ``obj``. The same seed gives the same result."""
+              on_round: Optional[Callable[[int, Dict], None]] = None, first_index: int = 0) -> GraspResult:
+        """Synthesise ``num_grasps`` grasps of ``obj``: grasps ``first_index`` ..
+        ``first_index + num_grasps - 1`` of ``seed``. A grasp depends on (obj, seed, its index)
+        only, not on how many others share the call (with the default ``inner='batched'``)."""
         if num_grasps < 1:
             raise ValueError(f"num_grasps must be >= 1, got {num_grasps}")
         threads = torch.get_num_threads()
         if self.cfg.threads is not None:
             torch.set_num_threads(int(self.cfg.threads))
         try:
-            return self._solve(obj, num_grasps, seed, on_round)
+            return self._solve(obj, num_grasps, seed, on_round, first_index)
         finally:
             torch.set_num_threads(threads)
 
-    def _solve(self, obj, num_grasps, seed, on_round) -> GraspResult:
+    def _solve(self, obj, num_grasps, seed, on_round, first_index=0) -> GraspResult:
         t0 = time.perf_counter()
         lead = self.cfg.p1_escape_leading and self.cfg.method == "game"
-        prep = self.prepare(obj, num_grasps, seed, with_normals=lead)
+        prep = self.prepare(obj, num_grasps, seed, with_normals=lead, first_index=first_index)
         points, centre, state, omega0 = prep[:4]
         B = num_grasps
         if self.cfg.method == "game":

@@ -6,7 +6,9 @@ comes FIRST, ``v`` (m, 3) is the translation part. :func:`se3_exp` maps it to a
 4x4 homogeneous transform ``exp(hat(delta))``.
 
 All functions are batched (batch first), differentiable, and take their dtype and
-device from their inputs.
+device from their inputs. Quaternions are (w, x, y, z) throughout (MuJoCo's order; scipy's
+``Rotation`` is xyzw). :func:`quaternion_to_matrix_np` and :func:`matrix_to_quaternion_np` are
+the numpy forms (float64, any leading shape) of the same conversions, for numpy call sites.
 
 Small angles
 ------------
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 import torch
 from torch import Tensor
 
@@ -35,6 +38,8 @@ __all__ = [
     "euler_xyz_to_matrix",
     "matrix_to_quaternion",
     "quaternion_to_matrix",
+    "matrix_to_quaternion_np",
+    "quaternion_to_matrix_np",
 ]
 
 #: Rotation angle (rad) below which Taylor series replace the closed forms.
@@ -289,3 +294,21 @@ def matrix_to_quaternion(matrix: Tensor) -> Tensor:
     quat = _safe_unit(torch.gather(candidates, -2, best)[..., 0, :])
     sign = torch.where(quat[..., :1] < 0, -torch.ones_like(quat[..., :1]), torch.ones_like(quat[..., :1]))
     return quat * sign
+
+
+def quaternion_to_matrix_np(quat) -> np.ndarray:
+    """numpy :func:`quaternion_to_matrix`: (..., 4) wxyz (normalised first) -> (..., 3, 3) float64."""
+    q = np.asarray(quat, dtype=np.float64)
+    if q.shape[-1:] != (4,):
+        raise ValueError(f"quaternions must have shape (..., 4) (wxyz), got {q.shape}")
+    R = quaternion_to_matrix(torch.from_numpy(np.ascontiguousarray(q.reshape(-1, 4))))
+    return R.numpy().reshape(q.shape[:-1] + (3, 3))
+
+
+def matrix_to_quaternion_np(matrix) -> np.ndarray:
+    """numpy :func:`matrix_to_quaternion`: (..., 3, 3) rotations -> (..., 4) unit wxyz, w >= 0, float64."""
+    m = np.asarray(matrix, dtype=np.float64)
+    if m.shape[-2:] != (3, 3):
+        raise ValueError(f"rotation matrices must have shape (..., 3, 3), got {m.shape}")
+    q = matrix_to_quaternion(torch.from_numpy(np.ascontiguousarray(m.reshape(-1, 3, 3))))
+    return q.numpy().reshape(m.shape[:-2] + (4,))

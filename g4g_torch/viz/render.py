@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -65,17 +64,12 @@ def _equal_axes(ax, pts: np.ndarray):
 
 
 def save_figure_atomic(fig, out: os.PathLike, dpi: int = 110):
-    """Save a figure through a temporary file and a rename, so no half-written file remains."""
+    """Save a figure through a temporary file and a rename (:func:`g4g_torch.util.files.atomic_write`),
+    so no half-written file remains."""
+    from g4g_torch.util.files import atomic_write
+
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=out.suffix or ".png", dir=str(out.parent), prefix=".tmp_")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    atomic_write(out, lambda tmp: fig.savefig(tmp, dpi=dpi), suffix=out.suffix or ".png")
 
 
 def draw_hand(hand: HandModel, out: os.PathLike, q: Optional[np.ndarray] = None,
@@ -113,7 +107,9 @@ def draw_hand(hand: HandModel, out: os.PathLike, q: Optional[np.ndarray] = None,
 
 
 def draw_grasp(path, index: int, out: os.PathLike):
-    """Draw grasp ``index`` of a grasp file: the hand's point set and the object's point cloud.
+    """Draw grasp ``index`` of a grasp file, a ``g4g generate`` chunk, or a whole ``g4g generate``
+    output folder (``index`` counts over all its chunks, in :func:`~g4g_torch.data.schema.grasp_files`'
+    order): the hand's point set and the object's point cloud.
 
     The scene is rebuilt from the file: the robot (a shipped name, else the config path it was
     made with), the object (built-in name, or mesh path and scale) and the point-cloud seed.
@@ -123,13 +119,11 @@ def draw_grasp(path, index: int, out: os.PathLike):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from g4g_torch.data.schema import load_scene
+    from g4g_torch.data.schema import load_scene, locate
     from g4g_torch.util.se3 import quaternion_to_matrix
 
-    g, hand, obj, clouds = load_scene(path)
-    B = g["qpos"].shape[0]
-    if not (0 <= index < B):
-        raise ValueError(f"{path}: --index {index} is out of range; the file holds {B} grasps (0..{B - 1})")
+    file, index, _ = locate(path, index)  # ValueError naming the path when out of range
+    g, hand, obj, clouds = load_scene(file)
     robot = str(g["robot"])
     cloud = clouds[index].numpy()
     qpos = torch.as_tensor(g["qpos"][index:index + 1], dtype=torch.float64)
@@ -145,8 +139,11 @@ def draw_grasp(path, index: int, out: os.PathLike):
         if i == 0:
             ax.legend(loc="upper left", fontsize=7)
     status = str(g["status"][index])
-    esc = float(g["escape"][index])
-    fig.suptitle(f"{robot} / {g['object_name']} / grasp {index}: {status}, escape {esc:.4g}", fontsize=10)
+    if bool(g["certified"]):
+        esc = f"certificate escape {float(g['certificate_escape'][index]):.4g}"
+    else:
+        esc = f"escape {float(g['escape'][index]):.4g}"
+    fig.suptitle(f"{robot} / {g['object_name']} / grasp {int(g['grasp_index'][index])}: {status}, {esc}", fontsize=10)
     fig.tight_layout()
     save_figure_atomic(fig, out)
     plt.close(fig)
