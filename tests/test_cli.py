@@ -1,5 +1,6 @@
 """Smoke tests of the g4g command line: JSON on stdout only, clear errors, exit codes."""
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -44,7 +45,9 @@ def test_robots_check_json_user_config():
     assert doc["fk_max_error_m"] < 1e-5
     assert doc["reference_max_error_mm"] is None
     # the toy URDF carries no collision geometry, so coverage is trivially full
-    assert r.returncode == (0 if doc["ok"] else 1)
+    # the mimic arm's point set covers it fully: the check passes and says so in its exit code
+    assert doc["ok"] is True and doc["failures"] == [] and doc["coverage"] >= 0.95
+    assert r.returncode == 0
 
 
 @pytest.mark.parametrize("name", ["barrett"])
@@ -262,3 +265,82 @@ def test_generate_and_bench_refuse_large_objects(tmp_path):
     assert not list((tmp_path / "run").rglob("chunk_*"))
     doc = json.loads(g4g(*run, "--resume", "--allow-large").stdout)
     assert not doc["failed"] and len(list((tmp_path / "run").rglob("chunk_*"))) == 1
+
+
+# ----------------------------------------------------------------------------- viz of chunks and folders
+
+
+def test_viz_takes_a_generate_chunk_and_a_folder(tmp_path, capsys):
+    from g4g_torch.cli.main import main
+    from g4g_torch.data.generate import GenerateConfig, generate
+    from g4g_torch.data.schema import chunk_files, locate
+
+    run = tmp_path / "run"
+    generate(GenerateConfig(robot="barrett", objects="cube_small,cylinder_can", grasps_per_object=2, batch_size=2,
+                            method="player1", solver={"num_points": 32, "W1": 2, "inner_iters": 3}), run, progress=False)
+    chunks = chunk_files(run)
+    png = tmp_path / "c.png"
+    assert main(["viz", str(chunks[0]), "--index", "1", "--out", str(png)]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert main(["viz", str(run), "--index", "3", "--out", str(tmp_path / "f.png")]) == 0  # over the whole folder
+    assert locate(run, 3) == (chunks[1], 1, 4)
+    capsys.readouterr()
+    assert main(["viz", str(run), "--index", "4", "--out", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert "out of range" in err and "4 grasps" in err and not (tmp_path / "x.png").exists()
+    (tmp_path / "notes.txt").write_text("hello\n")
+    assert main(["viz", str(tmp_path / "notes.txt"), "--out", str(tmp_path / "x.png")]) == 2
+    assert "notes.txt: not a g4g_torch grasp file" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- --solver KEY=VALUE
+
+
+def test_parse_options_errors_name_the_item():
+    from g4g_torch.solver.options import parse_options
+
+    assert parse_options(["T=5", "dtype=float64", "escape_fractions=[0.5, 1]", "p1_inner_iters=null",
+                          "p1_warm_start=true"], "--solver") == {
+        "T": 5, "dtype": "float64", "escape_fractions": [0.5, 1], "p1_inner_iters": None, "p1_warm_start": True}
+    assert parse_options(None, "--solver") == {}
+    for items, needle in ((["T"], "--solver 'T': expected KEY=VALUE"), (["=3"], "key before '=' is empty"),
+                          (["T=1", "T=2"], "--solver T: given twice")):
+        with pytest.raises(ValueError, match=needle):
+            parse_options(items, "--solver")
+
+
+def test_solver_cfg_refuses_unknown_keys_and_wrong_types():
+    from g4g_torch.solver.options import solver_cfg
+
+    cfg = solver_cfg({"T": 3, "rho0": 2, "escape_fractions": [0.5, 1.0], "p1_inner_iters": None}, method="player1")
+    assert cfg.T == 3 and cfg.rho0 == 2.0 and isinstance(cfg.rho0, float) and cfg.escape_fractions == (0.5, 1.0)
+    assert cfg.method == "player1" and cfg.p1_inner_iters is None
+    for opts, needle in (({"no_such_field": 1}, "--solver no_such_field=1: 'no_such_field' is not a GraspSolverCfg field"),
+                         ({"T": "abc"}, "--solver T='abc': T must be an integer, got str 'abc'"),
+                         ({"T": 2.5}, "T=2.5: T must be an integer"),
+                         ({"T": True}, "T=True: T must be an integer"),
+                         ({"rho0": "big"}, "rho0='big': rho0 must be a number"),
+                         ({"p1_warm_start": "yes"}, "p1_warm_start='yes': p1_warm_start must be true or false"),
+                         ({"p1_inner_iters": "x"}, "p1_inner_iters='x': p1_inner_iters must be an integer or null"),
+                         ({"escape_fractions": 1.0}, "escape_fractions=1.0: escape_fractions must be a list"),
+                         ({"method": "game"}, "'method' is set by its own option"),
+                         ({"T": 0}, "--solver T=0: T must be >= 1")):
+        with pytest.raises(ValueError, match=re.escape(needle)):
+            solver_cfg(opts, "--solver", method="player1")
+    with pytest.raises(ValueError, match=re.escape("solver option T='abc'")):
+        from g4g_torch.data.generate import GenerateConfig
+
+        GenerateConfig(robot="barrett", solver={"T": "abc"}).solver_cfg()
+
+
+def test_solver_cfg_accepts_every_field_at_its_default():
+    """Generic over the dataclass: every field takes its own default, given as JSON would give it."""
+    import dataclasses
+
+    from g4g_torch.solver import GraspSolverCfg
+    from g4g_torch.solver.options import parse_options, solver_cfg
+
+    ref = GraspSolverCfg()
+    for f in dataclasses.fields(GraspSolverCfg):
+        item = f"{f.name}={json.dumps(getattr(ref, f.name))}"
+        assert getattr(solver_cfg(parse_options([item], "--solver")), f.name) == getattr(ref, f.name), item

@@ -301,3 +301,19 @@ def test_certificate_label(base_run, tmp_path):
         cfg(certify_starts=-1)
     with pytest.raises(ValueError, match="certify_contact_tol"):
         cfg(certify_contact_tol=-0.001)
+
+
+def test_resume_refuses_a_run_of_the_old_chunk_format(base_run, tmp_path):
+    """A run folder written with training/1 chunks is read (eval, viz, GraspDataset) but not
+    continued: the chunk format is part of the config hash, so one run holds one format."""
+    from g4g_torch.data.generate import config_hash
+
+    out, _ = base_run
+    old = json.loads((out / "config.json").read_text())
+    old["config"]["format"] = "g4g_torch.training/1"
+    old["config_hash"] = config_hash(old["config"])
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "config.json").write_text(json.dumps(old))
+    with pytest.raises(ResumeError, match=r'format: "g4g_torch.training/1" -> "g4g_torch.grasps/2"'):
+        run(tmp_path / "old", resume=True)
+    assert not (tmp_path / "old" / "grasps").exists()

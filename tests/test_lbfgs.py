@@ -7,7 +7,7 @@ import torch
 from g4g_torch.optim import BatchedLBFGS, LBFGSCfg, LBFGSResult, batched_lbfgs
 
 F64 = torch.float64
-MODES = ("strong_wolfe", "fixed")
+MODES = ("armijo",)  # the one line search (the rounds driver)
 
 
 def _gen(seed):
@@ -43,7 +43,7 @@ def _quadratics(B=8, n=6, seed=1):
 def test_quadratics_batch_equals_alone_and_optimum(mode):
     fun, x0, c = _quadratics()
     # the absolute f-change test would stop the flattest sample (curvature 1e-7) early: off
-    cfg = LBFGSCfg(max_iter=500, line_search=mode, tolerance_change=0.0)
+    cfg = LBFGSCfg(max_iter=500, tolerance_change=0.0)
     r = batched_lbfgs(fun, x0, cfg)
     assert isinstance(r, LBFGSResult)
     assert r.x.shape == x0.shape and r.f.shape == (8,) and r.iters.dtype == torch.long
@@ -88,7 +88,7 @@ def test_rosenbrock_optimum_alone_and_replaced_neighbours(n, mode):
         starts = 1 + 0.5 * torch.randn(N, n, generator=g, dtype=F64)
     coef = torch.tensor([100.0, 100.0, 100.0, 100.0, 30.0, 5.0, 1000.0], dtype=F64)
     fun = _rosen_family(n, starts, coef)
-    cfg = LBFGSCfg(max_iter=400, line_search=mode)
+    cfg = LBFGSCfg(max_iter=400)
 
     idx1 = torch.tensor([0, 1, 2, 3])
     r1 = batched_lbfgs(fun, starts[idx1], cfg, idx=idx1)
@@ -154,13 +154,13 @@ def test_finished_samples_are_not_evaluated(mode):
         return torch.where(idx == 0, sphere, rosen)
 
     x0 = torch.tensor([[0.0, 0.0, 0.0], [-1.2, 1.0, 1.0], [0.5, -0.5, 1.5]], dtype=F64)
-    cfg = LBFGSCfg(max_iter=200, line_search=mode)
+    cfg = LBFGSCfg(max_iter=200)
     r = batched_lbfgs(fun, x0, cfg)
     assert r.converged.all() and r.iters[0] < r.iters[1:].min()
     assert r.fevals == len(calls)
     last0 = max(i for i, c in enumerate(calls) if (c == 0).any())
     assert last0 < len(calls) // 2
-    assert all(len(c) < 3 * (len(cfg.step_scales) if mode == "fixed" else 1) for c in calls[last0 + 1:])
+    assert all(len(c) < 3 * 1 for c in calls[last0 + 1:])
     # per sample, the batch costs exactly the evaluations of its alone-solve
     for k in range(3):
         calls_k = []
@@ -204,7 +204,7 @@ def test_non_finite_guard_keeps_last_finite_iterate(mode):
         return torch.where(bad, torch.full_like(q, float("nan")), q)
 
     x0 = torch.tensor([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0], [1.0, -2.0, 0.5]], dtype=F64)
-    cfg = LBFGSCfg(max_iter=50, line_search=mode)
+    cfg = LBFGSCfg(max_iter=50)
     r = batched_lbfgs(fun, x0, cfg)
     assert torch.isfinite(r.x).all() and torch.isfinite(r.f).all()
     assert r.x[0, 0] <= 2 and r.f[0] < fun(x0[:1], torch.tensor([0]))[0]
@@ -229,7 +229,7 @@ def test_bad_input_raises():
         batched_lbfgs(fun, torch.ones(3, dtype=F64))
     with pytest.raises(ValueError, match="2-D"):
         batched_lbfgs(fun, torch.ones(2, 3, 4, dtype=F64))
-    with pytest.raises(ValueError, match="line_search"):
-        batched_lbfgs(fun, torch.ones(2, 3, dtype=F64), LBFGSCfg(line_search="armijo"))
+    with pytest.raises(ValueError, match="max_ls"):
+        batched_lbfgs(fun, torch.ones(2, 3, dtype=F64), LBFGSCfg(max_ls=0))
     with pytest.raises(ValueError, match="shape"):
         batched_lbfgs(lambda x, idx: x, torch.ones(2, 3, dtype=F64))

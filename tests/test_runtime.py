@@ -24,7 +24,7 @@ def test_tune_malloc_rejects_a_threshold_that_is_no_c_int():
 
 def test_solver_cfg_can_leave_the_allocator_alone(monkeypatch):
     calls = []
-    monkeypatch.setattr("g4g_torch.solver.tune_malloc", lambda: calls.append(1))
+    monkeypatch.setattr("g4g_torch.solver.solver.tune_malloc", lambda: calls.append(1))
     GraspSolver("barrett", GraspSolverCfg(tune_malloc=False))
     assert calls == []
     GraspSolver("barrett", GraspSolverCfg())

@@ -226,3 +226,23 @@ def test_gradcheck_euler_and_quaternions(gen):
     assert torch.autograd.gradcheck(quaternion_to_matrix, (_req(_randn(gen, 3, 4)),))
     R = torch.from_numpy(Rotation.random(3, random_state=2).as_matrix())
     assert torch.autograd.gradcheck(matrix_to_quaternion, (_req(R),))
+
+
+def test_numpy_conversions_are_the_torch_ones(gen):
+    """quaternion_to_matrix_np / matrix_to_quaternion_np: the torch functions in float64, any leading
+    shape, wxyz (scipy is xyzw); the sim's quat_to_mat is the same function."""
+    from g4g_torch.sim.controller import quat_to_mat
+    from g4g_torch.util.se3 import matrix_to_quaternion_np, quaternion_to_matrix_np
+
+    q = _unit_quaternions(gen, 12)
+    R = quaternion_to_matrix_np(q.numpy().reshape(3, 4, 4))
+    assert R.shape == (3, 4, 3, 3) and R.dtype == np.float64
+    np.testing.assert_array_equal(R.reshape(12, 3, 3), quaternion_to_matrix(q).numpy())
+    ref = Rotation.from_quat(q[:, [1, 2, 3, 0]].numpy()).as_matrix()
+    np.testing.assert_allclose(R.reshape(12, 3, 3), ref, atol=1e-14)
+    np.testing.assert_array_equal(quat_to_mat(q.numpy()), R.reshape(12, 3, 3))
+    back = matrix_to_quaternion_np(R)
+    assert back.shape == (3, 4, 4) and np.all(back[..., 0] >= 0)
+    np.testing.assert_allclose(np.abs(np.sum(back.reshape(12, 4) * q.numpy(), axis=-1)), 1.0, atol=1e-13)
+    with pytest.raises(ValueError, match="wxyz"):
+        quaternion_to_matrix_np(np.zeros((2, 3)))

@@ -277,6 +277,54 @@ def test_cli_eval_errors(grasp_file, tmp_path, capsys):
     np.savez(tmp_path / "noq.npz", **noq)
     rc, _, err = _main(["eval", str(tmp_path / "noq.npz")], capsys)
     _one_line_error(rc, err, "noq.npz", "'qpos'")
+    (tmp_path / "notes.txt").write_text("not grasps\n")
+    rc, _, err = _main(["eval", str(tmp_path / "notes.txt")], capsys)
+    _one_line_error(rc, err, "notes.txt: not a g4g_torch grasp file (neither an npz nor an hdf5 file)")
+    assert "pickled" not in err
+    rc, _, err = _main(["eval", str(tmp_path)], capsys)  # a folder without chunks
+    _one_line_error(rc, err, "no chunk files")
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    """A tiny g4g generate run: 2 objects x 2 grasps, one chunk each."""
+    from g4g_torch.data.generate import GenerateConfig, generate
+
+    out = tmp_path_factory.mktemp("gen") / "run"
+    generate(GenerateConfig(robot="barrett", objects="cube_small,cylinder_can", grasps_per_object=2, batch_size=2,
+                            method="player1", solver={"num_points": 32, "W1": 2, "inner_iters": 3}), out,
+             progress=False)
+    return out
+
+
+def test_cli_eval_takes_a_generate_chunk_and_a_folder(generated, capsys):
+    from g4g_torch.data.schema import chunk_files
+
+    chunks = chunk_files(generated)
+    rc, out, err = _main(["eval", str(chunks[1]), "--only", "--json"], capsys)
+    assert rc == 0, err
+    one = json.loads(out)
+    assert one["n"] == 2 and one["object"] == "cylinder_can" and [s["grasp_index"] for s in one["samples"]] == [0, 1]
+    rc, out, err = _main(["eval", str(generated), "--only", "--json"], capsys)
+    assert rc == 0, err
+    doc = json.loads(out)
+    assert doc["n"] == 4 and doc["objects"] == ["cube_small", "cylinder_can"] and doc["object"] is None
+    assert [f["file"] for f in doc["files"]] == [str(c) for c in chunks] and doc["mass_kg"] is None
+    assert [s["file_index"] for s in doc["samples"]] == [0, 0, 1, 1]
+    assert [s["success"] for s in doc["samples"][2:]] == [s["success"] for s in one["samples"]]  # same grasps
+    assert doc["success_rate"] == np.mean([s["success"] for s in doc["samples"]])
+    rc, out, err = _main(["eval", str(generated), "--only"], capsys)
+    assert rc == 0 and "4 grasps in 2 files" in out and "2 objects" in out
+
+
+def test_cli_eval_reads_the_old_formats(tmp_path, capsys):
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parent / "data"
+    for name in ("grasps_v1.npz", "training_v1_chunk.npz"):  # g4g grasp and g4g generate before grasps/2
+        rc, out, err = _main(["eval", str(data / name), "--only", "--json"], capsys)
+        assert rc == 0, err
+        assert json.loads(out)["n"] == 2 and json.loads(out)["object"] == "cube_small"
 
 
 def test_workers_give_the_same_result(tmp_path):
@@ -337,3 +385,27 @@ def test_cmap_object_scene(reference_dir, tmp_path):
     scene = build_scene(_cage_hand(tmp_path, walls=()), obj)
     assert scene.pieces_source == "pieces" and len(scene.obj_geoms) == len(obj.convex_pieces) > 1
     assert scene.model.body_mass[scene.obj_body] == pytest.approx(500.0 * obj.volume, rel=1e-9)
+
+
+def test_object_pose_is_undone_on_loading(generated, tmp_path):
+    """A file whose grasps are in a frame where the object sits at pose T: load_eval_inputs gives them
+    back in the object's frame (the wxyz conversions of g4g_torch.util.se3)."""
+    from scipy.spatial.transform import Rotation
+
+    from g4g_torch.data.schema import chunk_files, read_grasps, write_grasp_file
+    from g4g_torch.sim.evaluate import load_eval_inputs
+
+    d = read_grasps(chunk_files(generated)[0])
+    q = d["qpos"]
+    Ro, to = Rotation.from_euler("xyz", [0.3, -0.5, 1.0]).as_matrix(), np.array([0.1, -0.2, 0.05])
+    world = q.copy()
+    world[:, :3] = q[:, :3] @ Ro.T + to
+    world[:, 3:7] = Rotation.from_matrix(Ro @ Rotation.from_quat(q[:, [4, 5, 6, 3]]).as_matrix()).as_quat()[:, [3, 0, 1, 2]]
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = Ro, to
+    write_grasp_file(tmp_path / "posed.npz", dict(d, qpos=world, object_pose=pose))
+    _, _, _, back = load_eval_inputs(tmp_path / "posed.npz")
+    np.testing.assert_allclose(back[:, :3], q[:, :3], atol=1e-12)
+    unit = q[:, 3:7] / np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    np.testing.assert_allclose(np.abs(np.sum(back[:, 3:7] * unit, axis=1)), 1.0, atol=1e-12)  # q and -q: one rotation
+    assert np.array_equal(back[:, 7:], q[:, 7:])

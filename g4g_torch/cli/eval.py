@@ -32,7 +32,8 @@ def cmd_eval(args) -> int:
     runs = [(f,) + evaluate_file(f, cfg, workers=args.workers, cache=cache) for f in files]
     cat = lambda k: np.concatenate([getattr(r, k) for _, _, r in runs])  # noqa: E731
     succ, succ_dro, succ_strict = cat("success"), cat("success_dro"), cat("success_strict")
-    disp, rot, gdisp, pen = cat("displacement_m"), cat("rotation_deg"), cat("grasp_displacement_m"), cat("penetration_m")
+    disp, rot = cat("displacement_m"), cat("rotation_deg")
+    gdisp, pen = cat("grasp_displacement_m"), cat("penetration_m")
     n = int(succ.shape[0])
     seconds = float(sum(r.seconds for _, _, r in runs))
     simulated = _runs(runs[0][2])

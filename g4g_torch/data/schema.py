@@ -26,14 +26,15 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from g4g_torch.game.status import STATUS_CODES, STATUS_NAMES
 from g4g_torch.util.files import atomic_savez, atomic_write
 
-__all__ = ["FORMAT", "LEGACY_FORMATS", "READABLE_FORMATS", "ROOT_LAYOUT", "TIMING_KEYS", "DERIVED_KEYS",
+__all__ = ["GraspFileError", "FORMAT", "LEGACY_FORMATS", "READABLE_FORMATS", "ROOT_LAYOUT", "TIMING_KEYS",
+           "DERIVED_KEYS",
            "EXTENSIONS", "STATUS_CODES", "grasp_arrays", "save_grasps", "write_grasp_file", "write_chunk",
            "read_grasps", "read_chunk", "load_grasps", "validate", "grasp_files", "chunk_files", "chunk_path",
            "locate", "num_grasps", "hand_config_path", "check_hand", "load_hand_config_of", "object_source",
@@ -95,8 +96,13 @@ _KNOWN = set(_SCENE) | set(_SAMPLES) | {k for req, opt in _GROUPS.values() for k
 _KINDS = {"U": "unicode", "f": "float", "i": "int", "b": "bool"}
 
 
-def _err(path, msg: str) -> ValueError:
-    return ValueError(f"{path}: {msg}" if path is not None else msg)
+class GraspFileError(ValueError):
+    """A file that is not a readable grasp file, or arrays that break the schema (the message
+    names the file and the key)."""
+
+
+def _err(path, msg: str) -> GraspFileError:
+    return GraspFileError(f"{path}: {msg}" if path is not None else msg)
 
 
 # ----------------------------------------------------------------------------- writing
@@ -156,7 +162,8 @@ def grasp_arrays(result, hand, obj, cfg, *, version: str = "", source: str = "gr
         "num_points": np.array(int(result.object_points.shape[1]), dtype=np.int64),
         "num_interior_points": np.array(n_int, dtype=np.int64),
         "points_draw": np.array(draw), "points_first_index": np.array(int(first), dtype=np.int64),
-        "chunk_index": np.array(int(chunk_index), dtype=np.int64), "num_chunks": np.array(int(num_chunks), dtype=np.int64),
+        "chunk_index": np.array(int(chunk_index), dtype=np.int64),
+        "num_chunks": np.array(int(num_chunks), dtype=np.int64),
         "solve_seconds": np.array(float(result.seconds)),
         "grasp_index": np.arange(grasp_start, grasp_start + B, dtype=np.int64),
         "qpos": qpos,
@@ -291,7 +298,8 @@ def validate(data: Dict[str, np.ndarray], path=None, writing: bool = False) -> D
     if layout != list(ROOT_LAYOUT) + [str(s) for s in jn]:
         raise _err(path, f"key 'qpos_layout' is {layout[:9]}..., expected {list(ROOT_LAYOUT)} then joint_names")
     if str(data["points_draw"]) not in POINTS_DRAWS:
-        raise _err(path, f"key 'points_draw' is {str(data['points_draw'])!r}, expected one of {', '.join(POINTS_DRAWS)}")
+        raise _err(path, f"key 'points_draw' is {str(data['points_draw'])!r}, "
+                         f"expected one of {', '.join(POINTS_DRAWS)}")
     if str(data["points_draw"]) == "stored" and not bool(data["store_points"]):
         raise _err(path, "key 'points_draw' is 'stored' but 'store_points' is false")
     if str(data["source"]) not in SOURCES:
@@ -336,8 +344,8 @@ def _sniff(path: Path) -> Optional[str]:
     return None
 
 
-def _not_grasp_file(path, why: str) -> ValueError:
-    return ValueError(f"{path}: not a g4g_torch grasp file ({why})")
+def _not_grasp_file(path, why: str) -> GraspFileError:
+    return GraspFileError(f"{path}: not a g4g_torch grasp file ({why})")
 
 
 def _read_raw(path: Path, keys: Optional[Sequence[str]], skip: Sequence[str]) -> Dict[str, np.ndarray]:
@@ -360,7 +368,7 @@ def _read_raw(path: Path, keys: Optional[Sequence[str]], skip: Sequence[str]) ->
                         data[k] = np.array(ds.asstr()[()], dtype=str)
                     else:
                         data[k] = np.asarray(ds[()])
-        except ValueError:
+        except GraspFileError:
             raise
         except Exception as exc:
             raise _not_grasp_file(path, f"unreadable hdf5: {type(exc).__name__}: {exc}") from None
@@ -383,7 +391,7 @@ def _read_raw(path: Path, keys: Optional[Sequence[str]], skip: Sequence[str]) ->
                     raise _err(path, f"key {k!r} is unreadable: {exc}") from None
                 except Exception as exc:
                     raise _err(path, f"key {k!r} is unreadable: {type(exc).__name__}: {exc}") from None
-    except ValueError:
+    except GraspFileError:
         raise
     except Exception as exc:
         raise _not_grasp_file(path, f"unreadable npz: {type(exc).__name__}: {exc}") from None
@@ -409,7 +417,7 @@ def _upgrade_grasps_v1(d: Dict[str, np.ndarray], path) -> Dict[str, np.ndarray]:
     B = q.shape[0] if q.ndim == 2 else 0
     out = {k: v for k, v in d.items() if k not in ("root_pos", "root_quat", "joint_angles", "delta_norm",
                                                    "escape", "escape_contact_tol", "seconds")}
-    cert = _f64(d, path, "escape")
+    cert = np.asarray(d["escape"], dtype=np.float64) if "escape" in d else np.full(B, np.nan)
     certified = bool(B) and not np.isnan(cert).all()
     nan = np.full(q.shape, np.nan)
     out.update({
@@ -420,7 +428,8 @@ def _upgrade_grasps_v1(d: Dict[str, np.ndarray], path) -> Dict[str, np.ndarray]:
         "num_chunks": np.array(1, dtype=np.int64), "solve_seconds": np.array(float(d.get("seconds", np.nan))),
         "grasp_index": np.arange(B, dtype=np.int64), "qpos": q,
         "pregrasp_qpos": nan, "squeeze_qpos": nan.copy(), "controls": np.array(False),
-        "escape": _f64(d, path, "delta_norm"),
+        "escape": (_f64(d, path, "delta_norm") if "delta_norm" in d
+                   else np.linalg.norm(_f64(d, path, "delta"), axis=-1)),
         "sim_labelled": np.array(False), "certified": np.array(certified), "store_points": np.array(False),
     })
     for k in ("delta", "J", "violation_nominal", "violation_self"):
@@ -443,7 +452,33 @@ def _upgrade_training_v1(d: Dict[str, np.ndarray], path) -> Dict[str, np.ndarray
     return out
 
 
-_UPGRADE = {GRASPS_V1: _upgrade_grasps_v1, TRAINING_V1: _upgrade_training_v1}
+def _legacy_defaults(d: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
+    """Keys that older files of the legacy formats may lack (written before the feature), at the
+    values the readers of those formats assumed."""
+    q = np.asarray(d.get("qpos", np.zeros((0, 7))))
+    defaults = {
+        "version": np.array(""), "robot_file": np.array(""), "config_json": np.array(""), "config_hash": np.array(""),
+        "object_path": np.array(""), "object_relpath": np.array(""), "object_scale": np.array(1.0),
+        "object_pose": np.eye(4), "object_surface_samples": np.array(65536, dtype=np.int64),
+        "object_surface_seed": np.array(0, dtype=np.int64), "num_interior_points": np.array(0, dtype=np.int64),
+        "chunk_index": np.array(0, dtype=np.int64), "num_chunks": np.array(1, dtype=np.int64),
+        "solve_seconds": np.array(np.nan), "controls": np.array(False), "sim_labelled": np.array(False),
+        "certified": np.array(False), "store_points": np.array("object_points" in d),
+    }
+    for k, v in defaults.items():
+        d.setdefault(k, v)
+    if q.ndim == 2:
+        d.setdefault("grasp_index", np.arange(q.shape[0], dtype=np.int64))
+        d.setdefault("pregrasp_qpos", np.full(q.shape, np.nan))
+        d.setdefault("squeeze_qpos", np.full(q.shape, np.nan))
+        d.setdefault("rounds", np.ones(q.shape[0], dtype=np.int64))
+        if "robot" in d and "joint_names" in d:
+            d.setdefault("qpos_layout", np.array(list(ROOT_LAYOUT) + [str(n) for n in d["joint_names"]]))
+    return d
+
+
+_UPGRADE = {GRASPS_V1: lambda d, p: _legacy_defaults(_upgrade_grasps_v1(d, p)),
+            TRAINING_V1: lambda d, p: _legacy_defaults(_upgrade_training_v1(d, p))}
 
 
 def _add_derived(data: Dict[str, np.ndarray], file_format: str) -> Dict[str, np.ndarray]:
@@ -482,7 +517,9 @@ def read_grasps(path, keys: Optional[Sequence[str]] = None, skip: Sequence[str] 
         if fmt != FORMAT:  # an older file: upgraded whole (grasps/1's 'escape' meant another thing)
             data = read_grasps(path, skip=skip)
         elif any(k in DERIVED_KEYS for k in keys):
-            data = _add_derived(dict(_read_raw(path, ["qpos"], ()), **data), fmt)
+            if {"root_pos", "root_quat", "joint_angles"} & set(keys) and "qpos" not in data:
+                data = dict(_read_raw(path, ["qpos"], ()), **data)
+            data = _add_derived(data, fmt)
         missing = [k for k in keys if k not in data]
         if missing:
             raise _err(path, f"key {missing[0]!r} is missing from the grasp file")
@@ -660,8 +697,8 @@ def draw_clouds(obj, num_points: int, num_interior: int, seed: int, batch: int, 
     if draw == "per_grasp":
         from g4g_torch.game.init import grasp_generator
 
-        return torch.stack([obj.sample_cloud(n_surf, int(num_interior), generator=grasp_generator(int(seed), int(first_index) + k),
-                                             dtype=dtype) for k in range(int(batch))])
+        gens = [grasp_generator(int(seed), int(first_index) + k) for k in range(int(batch))]
+        return torch.stack([obj.sample_cloud(n_surf, int(num_interior), generator=g, dtype=dtype) for g in gens])
     raise ValueError(f"points_draw {draw!r}: clouds are redrawn with 'batch' or 'per_grasp'")
 
 
@@ -698,7 +735,9 @@ def clouds_of(data: Dict[str, np.ndarray], obj, dtype=None, file=None):
 
     dtype = dtype or torch.float64
     if bool(data.get("store_points", False)):
-        pts = data["object_points"] if "object_points" in data else read_grasps(file, keys=["object_points"])["object_points"]
+        pts = data.get("object_points")
+        if pts is None:
+            pts = read_grasps(file, keys=["object_points"])["object_points"]
         return torch.as_tensor(np.asarray(pts)).to(dtype)
     B = int(data["B"]) if "B" in data else int(np.shape(data["qpos"])[0])
     return draw_clouds(obj, int(data["num_points"]), int(data.get("num_interior_points", 0)), int(data["points_seed"]),

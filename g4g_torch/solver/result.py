@@ -34,6 +34,7 @@ class GraspResult:
     points_seed: int  #: seed of the point clouds and the init jitter
     object_points: Tensor = field(repr=False)  #: (B, N, 3) the clouds used
     log: List[Dict[str, object]] = field(default_factory=list, repr=False)
+    first_index: int = 0  #: the grasps are grasps first_index .. first_index + B - 1 of points_seed
 
     @property
     def num(self) -> int:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import copy
 import time
 from dataclasses import replace
-from typing import Callable, Dict, Optional, Union
+from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import torch
 
@@ -126,12 +126,41 @@ class GraspSolver:
         finally:
             torch.set_num_threads(threads)
 
+    def solve_units(self, units: Sequence[Tuple[ObjectModel, int, int, int]],
+                    on_round: Optional[Callable[[int, Dict], None]] = None) -> List[GraspResult]:
+        """Solve several (object, seed, first_index, num) units in ONE batch: each sample carries
+        its own cloud and start, so grasps of different objects share the solve. Returns one
+        :class:`GraspResult` per unit (its ``seconds`` is the whole batch's wall time, its ``log``
+        the whole batch's round log). A grasp is the same as in :meth:`solve` of its unit alone."""
+        units = list(units)
+        if not units:
+            raise ValueError("solve_units: no units")
+        for u in units:
+            if len(u) != 4 or int(u[3]) < 1:
+                raise ValueError(f"solve_units: a unit is (object, seed, first_index, num >= 1), got {u!r}")
+        threads = torch.get_num_threads()
+        if self.cfg.threads is not None:
+            torch.set_num_threads(int(self.cfg.threads))
+        try:
+            return self._solve_units(units, on_round)
+        finally:
+            torch.set_num_threads(threads)
+
     def _solve(self, obj, num_grasps, seed, on_round, first_index=0) -> GraspResult:
+        return self._solve_units([(obj, seed, first_index, num_grasps)], on_round)[0]
+
+    def _solve_units(self, units, on_round) -> List[GraspResult]:
         t0 = time.perf_counter()
         lead = self.cfg.p1_escape_leading and self.cfg.method == "game"
-        prep = self.prepare(obj, num_grasps, seed, with_normals=lead, first_index=first_index)
-        points, centre, state, omega0 = prep[:4]
-        B = num_grasps
+        preps = [self.prepare(obj, int(num), int(seed), with_normals=lead, first_index=int(first))
+                 for obj, seed, first, num in units]
+        points = torch.cat([p[0] for p in preps])
+        centre = torch.cat([p[1] for p in preps])
+        state = RobotState(R0=torch.cat([p[2].R0 for p in preps]), lower=torch.cat([p[2].lower for p in preps]),
+                           upper=torch.cat([p[2].upper for p in preps]))
+        omega0 = torch.cat([p[3] for p in preps])
+        normals = torch.cat([p[4] for p in preps]) if lead else None
+        B = points.shape[0]
         if self.cfg.method == "game":
             out = ibr(self.player1, self.player2, state, omega0, points, centre,
                       IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
@@ -139,7 +168,7 @@ class GraspSolver:
                                   block_candidates=self.cfg.p1_block_candidates,
                                   warm_start=self.cfg.p1_warm_start,
                                   warm_rho_divisor=self.cfg.p1_warm_rho_divisor),
-                      on_round=on_round, normals=prep[4] if lead else None)
+                      on_round=on_round, normals=normals)
             omega, delta = out.omega, out.delta
             status = [STATUS_NAMES[i] for i in out.status.tolist()]
             rounds, log = out.rounds, out.log
@@ -154,13 +183,18 @@ class GraspSolver:
             f, groups = self.player1.terms(state, omega, points, centre, None)
         seconds = time.perf_counter() - t0
         cpu = lambda x: x.detach().cpu()  # noqa: E731
-        return GraspResult(
-            robot=self.hand.name, object_name=obj.name, joint_names=list(self.hand.joint_names),
-            root_pos=cpu(trans), root_quat=cpu(matrix_to_quaternion(rot)), joint_angles=cpu(q),
-            status=status, rounds=cpu(rounds), delta=cpu(delta), delta_norm=cpu(delta.norm(dim=1)), J=cpu(f),
-            violation={"nominal": cpu(groups["nominal"].max(dim=1).values),
-                       "self": cpu(groups["self"].max(dim=1).values) if groups["self"].shape[1]
-                       else torch.zeros(B)},
-            seconds=seconds, points_seed=int(seed), object_points=cpu(points), log=log)
-
-
+        quat = matrix_to_quaternion(rot)
+        nominal = groups["nominal"].max(dim=1).values
+        self_v = groups["self"].max(dim=1).values if groups["self"].shape[1] else torch.zeros_like(nominal)
+        out, lo = [], 0
+        for obj, seed, first, num in units:
+            s = slice(lo, lo + int(num))
+            lo += int(num)
+            out.append(GraspResult(
+                robot=self.hand.name, object_name=obj.name, joint_names=list(self.hand.joint_names),
+                root_pos=cpu(trans[s]), root_quat=cpu(quat[s]), joint_angles=cpu(q[s]),
+                status=status[s], rounds=cpu(rounds[s]), delta=cpu(delta[s]), delta_norm=cpu(delta[s].norm(dim=1)),
+                J=cpu(f[s]), violation={"nominal": cpu(nominal[s]), "self": cpu(self_v[s])},
+                seconds=seconds, points_seed=int(seed), object_points=cpu(points[s]), log=log,
+                first_index=int(first)))
+        return out
