@@ -67,7 +67,9 @@ class LBFGSCfg:
             when ``max|t d| <= tolerance_change``, or when the directional derivative
             ``g'd > -tolerance_change``.
         c1: sufficient-decrease (Armijo) constant.
+        c2: curvature constant: a trial with ``g_t'd < c2 g'd`` grows the step.
         max_ls: backtracking steps per iteration; a sample that still fails stops.
+        expand, max_expand: the growth factor of the step and the most growths per iteration.
     """
 
     max_iter: int = 30
@@ -75,7 +77,10 @@ class LBFGSCfg:
     tolerance_grad: float = 1e-12
     tolerance_change: float = 1e-14
     c1: float = 1e-4
+    c2: float = 0.9
     max_ls: int = 25
+    expand: float = 4.0
+    max_expand: int = 25
 
 
 @dataclass
@@ -269,20 +274,24 @@ def batched_lbfgs(fun: Objective, x0: Tensor, cfg: LBFGSCfg = LBFGSCfg(),
 
 
 def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBFGSResult:
-    """L-BFGS with a per-sample backtracking (Armijo) line search, in rounds of one batched call.
+    """L-BFGS with a per-sample weak-Wolfe line search, in rounds of one batched call.
 
     Every round evaluates each active sample once, at its next trial point, whatever phase it
-    is in: the first trial of a new iteration for one sample, a backtracking step for another.
-    So a sample that needs to backtrack holds nobody up, and the number of calls is about the
-    largest number of evaluations that any one sample needs (not the sum over iterations of the
-    largest per iteration, as with a line search that runs to its end before the next step).
-    Each sample's sequence of trial points is that of the sample solved alone.
+    is in: the first trial of a new iteration for one sample, a backtracking or an expanding
+    step for another. So a sample whose search takes long holds nobody up, and the number of
+    calls is about the largest number of evaluations that any one sample needs (not the sum
+    over iterations of the largest per iteration, as with searches that run to their end before
+    the next step). Each sample's sequence of trial points is that of the sample solved alone.
 
     Per sample: first direction ``-g`` with step ``min(1, 1/|g|_1)``; later the two-loop
-    direction with ``gamma = s'y / y'y`` and step 1. A trial ``x + t d`` is accepted when
-    ``f(x + t d) <= f + c1 t g'd``; otherwise ``t`` becomes the minimiser of the quadratic
-    through f, g'd and the failed value, within [0.1 t, 0.5 t] (at most ``max_ls`` times per
-    iteration, then the sample stops). A pair (s, y) is stored when ``y's > 1e-10``.
+    direction with ``gamma = s'y / y'y`` and step 1. A trial ``x + t d`` that fails
+    ``f(x + t d) <= f + c1 t g'd`` backtracks to the minimiser of the quadratic through f,
+    g'd and the failed value, within [0.1 t, 0.5 t] (at most ``max_ls`` times, then the sample
+    stops). A trial that passes but still descends steeply (``g_t'd < c2 g'd``, the curvature
+    condition unmet) is kept and the step grows by ``expand`` (at most ``max_expand`` times),
+    until a trial fails or stops improving, or meets the condition: the last improving trial
+    is taken. A nearly linear objective (a small penalty weight) thus gets steps of its own
+    scale. A pair (s, y) is stored when ``y's > 1e-10``.
     """
     B, n = x0.shape
     m = cfg.history_size
@@ -291,12 +300,12 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
     f, g = _eval(fun, x, idx)
     f, g = _sanitize(f, g)
     fevals = 1
-    out_x, out_f = x.clone(), f.clone()
+    out_x = x.clone()
     out_iters = torch.zeros(B, dtype=torch.long, device=dev)
     finite = torch.isfinite(f)
     out_conv = finite & (g.abs().amax(-1) <= cfg.tolerance_grad)
     alive = finite & ~out_conv if cfg.max_iter > 0 else torch.zeros_like(out_conv)
-    out_f = torch.where(finite, f, torch.full_like(f, float("inf")))
+    out_f = f.clone()
 
     keep = alive.nonzero().squeeze(1)
     pos, sid = keep, idx.index_select(0, keep)
@@ -309,36 +318,54 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
     h_diag = x.new_ones(b)
     its = torch.zeros(b, dtype=torch.long, device=dev)
     ls = torch.zeros(b, dtype=torch.long, device=dev)  # backtracks in the current iteration
+    ex = torch.zeros(b, dtype=torch.long, device=dev)  # expansions in the current iteration
     new_dir = torch.ones(b, dtype=torch.bool, device=dev)  # the sample starts an iteration
+    has_acc = torch.zeros(b, dtype=torch.bool, device=dev)  # an improving trial is kept
+    x_acc, f_acc, g_acc = x.clone(), f.clone(), g.clone()
     d = torch.zeros_like(x)
     t = x.new_zeros(b)
     gtd = x.new_zeros(b)
 
-    accepted = 0  # rounds so far: an upper bound on every sample's count of pairs
+    rounds = 0  # an upper bound on every sample's count of pairs
     while b:
         # ---- new iterations: direction, first trial step ----
-        first = new_dir & (count == 0) & (its == 0)
-        d_new = torch.where(first.unsqueeze(-1), g.neg(),
-                            _two_loop(g, S, Y, rho, count, h_diag, slots=accepted) if accepted else g.neg())
-        d = _sel(new_dir, d_new, d)
+        first = new_dir & (its == 0)
+        d_new = _two_loop(g, S, Y, rho, count, h_diag, slots=rounds) if rounds else g.neg()
+        d = _sel(new_dir, torch.where(first.unsqueeze(-1), g.neg(), d_new), d)
         t0 = torch.where(first, (1.0 / g.abs().sum(-1)).clamp(max=1.0), torch.ones_like(t))
         t = torch.where(new_dir, t0, t)
         gtd = torch.where(new_dir, _dot(g, d), gtd)
         bad = new_dir & ~(gtd < -cfg.tolerance_change)  # no descent (or not finite): converged
-        ls = torch.where(new_dir, torch.zeros_like(ls), ls)
-        new_dir = torch.zeros_like(new_dir)
+        zero = torch.zeros_like(ls)
+        ls, ex = torch.where(new_dir, zero, ls), torch.where(new_dir, zero, ex)
+        has_acc = has_acc & ~new_dir
 
         # ---- one batched evaluation of every active sample's trial point ----
         x_try = x + t.unsqueeze(-1) * d
         fe, ge = _eval(fun, x_try, sid)
         fe, ge = _sanitize(fe, ge)
         fevals += 1
-        accepted += 1
-        ok = ~bad & (fe <= f + cfg.c1 * t * gtd) & torch.isfinite(x_try).all(-1)
+        rounds += 1
+        armijo = ~bad & (fe <= f + cfg.c1 * t * gtd) & torch.isfinite(x_try).all(-1)
+        improving = armijo & (~has_acc | (fe < f_acc))
+        steep = _dot(ge, d) < cfg.c2 * gtd
+        grow = improving & steep & (ex < cfg.max_expand)
+        take_try = improving & ~grow
+        take_acc = has_acc & ~improving
+        ok = take_try | take_acc  # the iteration ends with a step
+        # keep a growing trial and try a longer step next round
+        x_acc, f_acc, g_acc = _sel(grow, x_try, x_acc), torch.where(grow, fe, f_acc), _sel(grow, ge, g_acc)
+        t_acc_next = t * cfg.expand
+        has_acc = has_acc | grow
+        ex = ex + grow.long()
 
-        # accepted: the curvature pair, the new point, the stop tests
-        s = x_try - x
-        y = ge - g
+        x_new = _sel(take_try, x_try, x_acc)
+        f_new = torch.where(take_try, fe, f_acc)
+        g_new = _sel(take_try, ge, g_acc)
+
+        # a step: the curvature pair, the new point, the stop tests
+        s = x_new - x
+        y = g_new - g
         ys = _dot(y, s)
         upd = ok & (ys > 1e-10)
         S = _sel(upd, torch.cat([S[:, 1:], s.unsqueeze(1)], 1), S)
@@ -347,20 +374,21 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         count = torch.where(upd, (count + 1).clamp(max=m), count)
         h_diag = torch.where(upd, ys / _dot(y, y), h_diag)
         f_prev = f
-        x = _sel(ok, x_try, x)
-        f = torch.where(ok, fe, f)
-        g = _sel(ok, ge, g)
+        x = _sel(ok, x_new, x)
+        f = torch.where(ok, f_new, f)
+        g = _sel(ok, g_new, g)
         its = its + ok.long()
         conv_ok = ok & ((g.abs().amax(-1) <= cfg.tolerance_grad)
                         | (s.abs().amax(-1) <= cfg.tolerance_change)
                         | ((f - f_prev).abs() < cfg.tolerance_change))
 
-        # rejected: backtrack
+        # no step yet: grow, or backtrack
         den = 2.0 * (fe - f - gtd * t)
         quad = torch.where(torch.isfinite(den) & (den > 0), -gtd * t * t / den, 0.5 * t)
-        t = torch.where(ok, t, torch.minimum(torch.maximum(quad, 0.1 * t), 0.5 * t))
-        ls = ls + (~ok).long()
-        stuck = ~ok & ~bad & (ls > cfg.max_ls)
+        back = ~ok & ~grow & ~bad
+        t = torch.where(grow, t_acc_next, torch.where(back, torch.minimum(torch.maximum(quad, 0.1 * t), 0.5 * t), t))
+        ls = ls + back.long()
+        stuck = back & (ls > cfg.max_ls)
 
         # ---- record, stop, compact ----
         better = ok & (f <= out_f.index_select(0, pos))
@@ -376,8 +404,9 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
             continue
         b = keep.numel()
         pos, sid, x, f, g, d, t, gtd = (v.index_select(0, keep) for v in (pos, sid, x, f, g, d, t, gtd))
-        S, Y, rho, count, h_diag, its, ls, new_dir = (
-            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, new_dir))
+        S, Y, rho, count, h_diag, its, ls, ex, new_dir = (
+            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, ex, new_dir))
+        has_acc, x_acc, f_acc, g_acc = (v.index_select(0, keep) for v in (has_acc, x_acc, f_acc, g_acc))
 
     return LBFGSResult(out_x, out_f, out_iters, fevals, out_conv)
 
