@@ -187,7 +187,7 @@ def test_max_iter_stop_and_caller_idx():
         return (a * (x[:, 1:] - x[:, :-1] ** 2) ** 2 + (1 - x[:, :-1]) ** 2).sum(-1)
 
     x0 = torch.tensor([[-1.2, 1.0], [-1.5, 2.0]], dtype=F64)
-    r = BatchedLBFGS(max_iter=3)(fun, x0, torch.tensor([7, 9]))
+    r = BatchedLBFGS(max_iter=3, max_eval=100)(fun, x0, torch.tensor([7, 9]))
     assert seen == {7, 9}
     assert torch.equal(r.iters, torch.tensor([3, 3]))
     assert not r.converged.any()
@@ -233,3 +233,30 @@ def test_bad_input_raises():
         batched_lbfgs(fun, torch.ones(2, 3, dtype=F64), LBFGSCfg(max_ls=0))
     with pytest.raises(ValueError, match="shape"):
         batched_lbfgs(lambda x, idx: x, torch.ones(2, 3, dtype=F64))
+
+
+def test_max_eval_caps_each_samples_evaluations():
+    """A sample stops after max_eval evaluations (torch.optim.LBFGS's max_iter * 5 // 4 by
+    default), so a hard sample cannot hold a batch's rounds up for long."""
+    calls = []
+
+    def fun(x, idx):
+        calls.append(x.shape[0])
+        return (100 * (x[:, 1:] - x[:, :-1] ** 2) ** 2 + (1 - x[:, :-1]) ** 2).sum(-1)
+
+    x0 = torch.tensor([[-1.2, 1.0]], dtype=F64)
+    r = batched_lbfgs(fun, x0, LBFGSCfg(max_iter=200, max_eval=12))
+    assert len(calls) == r.fevals <= 12
+    assert r.iters[0] < 200 and (r.f < fun(x0, None)).all()
+    with pytest.raises(ValueError, match="max_eval"):
+        batched_lbfgs(fun, x0, LBFGSCfg(max_eval=0))
+
+
+def test_steps_grow_on_a_nearly_linear_objective():
+    """A tiny linear slope into a wall far away: the step must grow by orders of magnitude (a
+    backtracking-only search would creep at |g| per iteration)."""
+    def fun(x, idx):
+        return -1e-7 * x.sum(-1) + 1e-3 * torch.relu(x - 20.0).pow(2).sum(-1)
+
+    r = batched_lbfgs(fun, torch.zeros(3, 2, dtype=F64), LBFGSCfg(max_iter=30))
+    assert (r.x > 15).all(), r.x

@@ -62,6 +62,8 @@ class LBFGSCfg:
     Attributes:
         max_iter: iterations (direction + line search) per sample.
         history_size: number ``m`` of curvature pairs ``(s, y)`` kept per sample.
+        max_eval: evaluations per sample (None: ``max_iter * 5 // 4``, as torch.optim.LBFGS);
+            a sample that reaches it stops, with its best point so far.
         tolerance_grad: a sample stops (converged) when ``max|g| <= tolerance_grad``.
         tolerance_change: a sample stops (converged) when ``|f_k - f_{k-1}| < tolerance_change``,
             when ``max|t d| <= tolerance_change``, or when the directional derivative
@@ -76,10 +78,11 @@ class LBFGSCfg:
     history_size: int = 10
     tolerance_grad: float = 1e-12
     tolerance_change: float = 1e-14
+    max_eval: Optional[int] = None
     c1: float = 1e-4
     c2: float = 0.9
     max_ls: int = 25
-    expand: float = 4.0
+    expand: float = 10.0
     max_expand: int = 25
 
 
@@ -233,6 +236,8 @@ def _check(x0: Tensor, cfg: LBFGSCfg, idx: Optional[Tensor]) -> Tensor:
         raise ValueError(f"x0 must be a floating-point tensor, got {x0.dtype}")
     if not isinstance(cfg, LBFGSCfg):
         raise ValueError(f"cfg must be an LBFGSCfg, got {type(cfg).__name__}")
+    if cfg.max_eval is not None and cfg.max_eval < 1:
+        raise ValueError(f"cfg.max_eval must be None or >= 1, got {cfg.max_eval}")
     if cfg.history_size < 1 or cfg.max_iter < 0 or cfg.max_ls < 1:
         raise ValueError("cfg needs history_size >= 1, max_iter >= 0 and max_ls >= 1, got "
                          f"{cfg.history_size}, {cfg.max_iter}, {cfg.max_ls}")
@@ -319,6 +324,8 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
     its = torch.zeros(b, dtype=torch.long, device=dev)
     ls = torch.zeros(b, dtype=torch.long, device=dev)  # backtracks in the current iteration
     ex = torch.zeros(b, dtype=torch.long, device=dev)  # expansions in the current iteration
+    ne = torch.ones(b, dtype=torch.long, device=dev)  # evaluations so far (the start's included)
+    max_eval = cfg.max_iter * 5 // 4 if cfg.max_eval is None else int(cfg.max_eval)
     new_dir = torch.ones(b, dtype=torch.bool, device=dev)  # the sample starts an iteration
     has_acc = torch.zeros(b, dtype=torch.bool, device=dev)  # an improving trial is kept
     x_acc, f_acc, g_acc = x.clone(), f.clone(), g.clone()
@@ -346,10 +353,12 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         fe, ge = _sanitize(fe, ge)
         fevals += 1
         rounds += 1
+        ne = ne + 1
+        budget = ne < max_eval  # another evaluation may follow
         armijo = ~bad & (fe <= f + cfg.c1 * t * gtd) & torch.isfinite(x_try).all(-1)
         improving = armijo & (~has_acc | (fe < f_acc))
         steep = _dot(ge, d) < cfg.c2 * gtd
-        grow = improving & steep & (ex < cfg.max_expand)
+        grow = improving & steep & (ex < cfg.max_expand) & budget
         take_try = improving & ~grow
         take_acc = has_acc & ~improving
         ok = take_try | take_acc  # the iteration ends with a step
@@ -386,6 +395,7 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         den = 2.0 * (fe - f - gtd * t)
         quad = torch.where(torch.isfinite(den) & (den > 0), -gtd * t * t / den, 0.5 * t)
         back = ~ok & ~grow & ~bad
+        spent = back & ~budget  # the budget is gone mid-search: stop where the sample is
         t = torch.where(grow, t_acc_next, torch.where(back, torch.minimum(torch.maximum(quad, 0.1 * t), 0.5 * t), t))
         ls = ls + back.long()
         stuck = back & (ls > cfg.max_ls)
@@ -397,15 +407,15 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         out_iters.index_copy_(0, pos, its)
         conv = bad | conv_ok | stuck
         out_conv.index_copy_(0, pos, conv)
-        done = conv | (ok & (its >= cfg.max_iter))
+        done = conv | spent | (ok & ((its >= cfg.max_iter) | ~budget))
         new_dir = ok
         keep = (~done).nonzero().squeeze(1)  # the per-round host sync
         if keep.numel() == b:
             continue
         b = keep.numel()
         pos, sid, x, f, g, d, t, gtd = (v.index_select(0, keep) for v in (pos, sid, x, f, g, d, t, gtd))
-        S, Y, rho, count, h_diag, its, ls, ex, new_dir = (
-            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, ex, new_dir))
+        S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir = (
+            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir))
         has_acc, x_acc, f_acc, g_acc = (v.index_select(0, keep) for v in (has_acc, x_acc, f_acc, g_acc))
 
     return LBFGSResult(out_x, out_f, out_iters, fevals, out_conv)
