@@ -85,6 +85,7 @@ def test_bad_config_is_a_clear_error(tmp_path):
 FAST = ["--points", "64", "--p2-starts", "4", "--rounds", "2"]
 
 
+@pytest.mark.slow
 def test_grasp_certificate_contact_tol(tmp_path):
     import numpy as np
 
@@ -102,6 +103,7 @@ def test_grasp_certificate_contact_tol(tmp_path):
     assert bad.returncode != 0 and "--certify-contact-tol" in bad.stderr
 
 
+@pytest.mark.slow
 def test_grasp_json_npz_and_tensorboard(tmp_path):
     import numpy as np
 
@@ -151,6 +153,7 @@ def test_bench_json():
     assert 0 < doc["cpu_seconds_per_grasp"]
 
 
+@pytest.mark.slow
 def test_bench_workers_and_solver_options():
     r = g4g("bench", "--robot", "barrett", "--batch", "2", "--objects", "cube_small", *FAST, "--workers", "2",
             "--solver", "p1_warm_start=true", "--json")
@@ -179,6 +182,7 @@ def test_grasp_cuda_without_cuda_is_a_clear_error():
     assert r.returncode == 2 and "CUDA is not available" in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_grasp_interior_points_option(tmp_path):
     import numpy as np
 
@@ -243,6 +247,7 @@ def test_grasp_warns_once_of_an_open_mesh(tmp_path):
     assert "1 hole" in lines[0] and "shell" in lines[0] and "opening" in lines[0]
 
 
+@pytest.mark.slow
 def test_generate_and_bench_refuse_large_objects(tmp_path):
     """g4g generate skips a too-large object (named in the error); --resume --allow-large fills it in
     (allow_large is not in the config hash). bench refuses it before building the solver."""

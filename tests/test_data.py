@@ -99,6 +99,7 @@ def test_empty_folder_is_a_clear_error(tmp_path):
         GraspDataset(tmp_path)
 
 
+@pytest.mark.sim
 def test_simulation_labels(tmp_path):
     try:
         import g4g_torch.sim.evaluate  # noqa: F401

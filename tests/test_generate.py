@@ -192,6 +192,7 @@ def test_bad_input_is_a_clear_error(tmp_path):
     assert not (tmp_path / "o").exists()  # nothing half-written
 
 
+@pytest.mark.sim
 def test_label_sim(tmp_path):
     try:
         import g4g_torch.sim.evaluate  # noqa: F401
@@ -221,6 +222,7 @@ def test_hdf5_holds_the_same_data(base_run, tmp_path):
             assert np.array_equal(da[k], db[k], equal_nan=da[k].dtype.kind == "f"), k
 
 
+@pytest.mark.slow
 def test_kill_9_mid_run_then_resume_is_identical(tmp_path):
     """A real interrupt: the CLI is killed with SIGKILL after its first chunk file appears."""
     slow = ["--solver", "W1=3", "--points", "64"]  # ~0.5 s a chunk, so the kill lands mid-run
@@ -252,6 +254,7 @@ def test_kill_9_mid_run_then_resume_is_identical(tmp_path):
     assert_same_run(ref, out)
 
 
+@pytest.mark.slow
 def test_ray_local_instance_gives_the_same_data(base_run, tmp_path):
     pytest.importorskip("ray", reason="ray absent: install the 'ray' extra")
     out, _ = base_run

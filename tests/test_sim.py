@@ -14,6 +14,8 @@ from g4g_torch.hand.registry import resolve_robot_config
 from g4g_torch.sim.evaluate import DIRECTIONS, PROTOCOLS, SimConfig, evaluate, get_scene, grasp_controls, simulate
 from g4g_torch.sim.scene import build_scene, mass_properties
 
+pytestmark = pytest.mark.sim  # every test here runs MuJoCo
+
 #: the protocol's push order, written out independently of the module
 PUSHES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)]
 

@@ -1,5 +1,7 @@
 """The tools/ scripts run (the experiments/ scripts: tests/test_experiments.py)."""
 import subprocess
+
+import pytest
 import sys
 from pathlib import Path
 
@@ -20,6 +22,7 @@ def test_compare_reference_tool_without_reference(tmp_path):
     assert r.returncode == 2 and "not found" in r.stderr
 
 
+@pytest.mark.slow
 def test_profile_game_tool():
     r = subprocess.run([sys.executable, str(REPO / "tools" / "profile_game.py"), "--num", "1", "--rounds", "1",
                         "--top", "3"], capture_output=True, text=True, timeout=600)
@@ -32,6 +35,7 @@ def test_profile_game_tool():
     assert bad.returncode == 2 and "no_such_field" in bad.stderr
 
 
+@pytest.mark.slow
 def test_p1_block_failures_tool():
     import json
 
@@ -46,6 +50,7 @@ def test_p1_block_failures_tool():
     assert out["block_failed"] >= out["failed_at_a_trailing_contact"] and out["penetrating"] <= out["answers"]
 
 
+@pytest.mark.slow
 def test_bench_fk_tool():
     r = subprocess.run([sys.executable, str(REPO / "tools" / "bench_fk.py"), "--robots", "barrett", "--batches", "2",
                         "--repeats", "2", "--json"], capture_output=True, text=True, timeout=300)

@@ -5,10 +5,12 @@
     result = generate(cfg, out="data/allegro", resume=True)
 
 The work is a list of *units*, one per (object, chunk): chunk ``c`` of an object holds grasps
-``c * batch_size`` to ``min((c + 1) * batch_size, grasps_per_object) - 1`` and is solved with the
-seed :func:`chunk_seed` ``(seed, object id, c)``, so its content never depends on the order the
-units run in, on sharding (``shard=(I, N)``: a deterministic contiguous block of the units) or on
-how many times the run was resumed. Each unit is written atomically (a temporary file in the same
+``c * batch_size`` to ``min((c + 1) * batch_size, grasps_per_object) - 1``. Grasp k of an object
+is grasp k of the seed :func:`object_seed` ``(seed, object id)``: its cloud and start come from
+its own generator and the batched solver solves it on its own, so its content never depends on
+the order the units run in, on sharding (``shard=(I, N)``: a deterministic contiguous block of
+the units), on how many times the run was resumed, or on ``batch_size`` (bitwise with
+``ATEN_CPU_CAPABILITY=default``; to rounding amplified by the solver otherwise). Each unit is written atomically (a temporary file in the same
 folder, fsync, rename) to ``OUT/grasps/<object id>/chunk_<c>.npz`` (or ``.h5``); a resumed run
 skips the units whose file exists. ``OUT/config.json`` holds the run's config and its hash; a
 resume with another config is refused. ``OUT/manifest.json`` (``manifest.shard-I-of-N.json``
@@ -39,7 +41,7 @@ from g4g_torch.data.schema import (EXTENSIONS as _EXT, FORMAT, TIMING_KEYS, chun
 from g4g_torch.util.files import atomic_json, stale_temporaries
 
 __all__ = ["FORMAT", "GenerateConfig", "ObjectSpec", "WorkUnit", "GenerateResult", "resolve_objects",
-           "work_units", "shard_units", "chunk_seed", "chunk_path", "generate", "write_chunk", "read_chunk",
+           "work_units", "shard_units", "object_seed", "chunk_seed", "chunk_path", "generate", "write_chunk", "read_chunk",
            "chunk_files", "TIMING_KEYS", "ResumeError"]
 
 #: the format of a run's config.json and manifest (its chunks are :data:`FORMAT` grasp files)
@@ -289,10 +291,17 @@ def _load(spec: ObjectSpec, scale: float, allow_large: bool = False):
 # ----------------------------------------------------------------------------- units
 
 
-def chunk_seed(seed: int, object_id: str, chunk: int) -> int:
-    """Seed of one chunk: a hash of (seed, object id, chunk index), below 2**60."""
-    h = hashlib.sha256(f"g4g_torch.data.generate/{int(seed)}/{object_id}/{int(chunk)}".encode()).hexdigest()
+def object_seed(seed: int, object_id: str) -> int:
+    """Seed of one object's grasps: a hash of (seed, object id), below 2**60. Grasp k of the
+    object is grasp k of this seed (:func:`g4g_torch.game.init.grasp_generator`), whatever the
+    chunk it lands in, so the data do not depend on --batch-size or the sharding."""
+    h = hashlib.sha256(f"g4g_torch.data.generate/{int(seed)}/{object_id}".encode()).hexdigest()
     return int(h[:15], 16)
+
+
+def chunk_seed(seed: int, object_id: str, chunk: int) -> int:
+    """The seed of a chunk's grasps: :func:`object_seed` (the chunk index no longer enters)."""
+    return object_seed(seed, object_id)
 
 
 def work_units(objects: Sequence[ObjectSpec], grasps_per_object: int, batch_size: int, seed: int) -> List[WorkUnit]:
@@ -491,7 +500,7 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
                     cache = (spec.id, None)
                     cache = (spec.id, _load(spec, cfg.scale, cfg.allow_large))
                 obj = cache[1]
-                res = solver.solve(obj, num_grasps=unit.size, seed=unit.seed)
+                res = solver.solve(obj, num_grasps=unit.size, seed=unit.seed, first_index=unit.start)
             except KeyboardInterrupt:
                 raise
             except Exception as exc:

@@ -4,11 +4,12 @@ Per-sample state is kept here: the multipliers ``mu`` (B, P), the penalties ``rh
 convergence masks and the last iterate of each sample. The inner solver is
 ``settings.inner``:
 
-- ``"batched"`` (the default): :func:`g4g_torch.optim.batched_lbfgs`, one L-BFGS per sample with
-  its own history, line search and stop test, so a sample's answer does not depend on the
-  other samples of its batch;
-- ``"torch"``: the design's reference, one ``torch.optim.LBFGS`` over the summed objective of
-  the batch (one line search, one curvature history and one stop test shared by all samples).
+- ``"torch"`` (the default): the design's reference, one ``torch.optim.LBFGS`` over the summed
+  objective of the batch (one line search, one curvature history and one stop test shared by
+  all samples);
+- ``"batched"``: :func:`g4g_torch.optim.batched_lbfgs`, one L-BFGS per sample with its own
+  history, line search and stop test, so a sample's answer does not depend on the other
+  samples of its batch.
 
 For inequality constraints ``C(w) <= 0`` the caller supplies ``g = max(C, 0)`` (B, P), and
 
@@ -43,7 +44,7 @@ class ALSettings:
     rho_factor: float = 10.0  #: penalty growth per outer step
     rho_max: float = 1e8  #: numerical cap on the penalty
     inner_iters: int = 30  #: L-BFGS iterations per inner solve
-    inner: str = "batched"  #: inner solver: 'batched' (per-sample L-BFGS) or 'torch' (torch.optim.LBFGS)
+    inner: str = "torch"  #: inner solver: 'torch' (torch.optim.LBFGS) or 'batched' (per-sample L-BFGS)
     history_size: int = 10  #: L-BFGS memory
     omega_clip: Optional[float] = 4.0  #: |omega| is clipped to this before each inner solve
     #: (None: never). A squashed variable driven deep into the sigmoid's tail has a vanishing
@@ -166,11 +167,15 @@ def augmented_lagrangian(fn: ObjectiveFn, omega0: Tensor, settings: ALSettings,
                 on_outer(w0, idx)
         inner = fn_inner or fn
 
+        memo = [None, None]  # the last ``rows`` object and its views: the inner solver passes the
+        # same rows tensor until its active set changes, and the players cache by the idx object
+
         def lagrangian(w, rows):
             """L_rho (b,) of the rows ``rows`` (positions in ``idx``) at w (b, D)."""
-            f, g = inner(w, idx[rows])
-            mu_r, rho_r = mu_k[rows], rho_k[rows]
-            cs_r = cs if cs_all is None else cs[rows]
+            if memo[0] is not rows:
+                memo[0], memo[1] = rows, (idx[rows], mu_k[rows], rho_k[rows], cs if cs_all is None else cs[rows])
+            sub, mu_r, rho_r, cs_r = memo[1]
+            f, g = inner(w, sub)
             if isinstance(g, SparseViolations):
                 v = g.values * (cs_r if cs_all is None else cs_r[g.rows])
                 t = g.tail * (cs_r if cs_all is None else cs_r.unsqueeze(1))

@@ -179,36 +179,48 @@ def _cubic_interpolate(x1: Tensor, f1: Tensor, g1: Tensor, x2: Tensor, f2: Tenso
 
 def _two_loop(g: Tensor, S: Tensor, Y: Tensor, rho: Tensor, count: Tensor, h_diag: Tensor,
               slots: Optional[int] = None) -> Tensor:
-    """L-BFGS direction ``d = -H g`` per sample by the two-loop recursion.
+    """L-BFGS direction ``d = -H g`` per sample, from the compact representation of H.
+
+    The two-loop recursion costs about ten small operations per stored pair; on a CPU, where
+    each costs its dispatch more than its arithmetic, the compact form (Byrd, Nocedal and
+    Schnabel 1994) gives the same H g with a fixed handful of batched products:
+
+        H g = gamma g + S p1 + gamma Y p2,   p2 = -a,   R a = S' g,
+        R' p1 = (D + gamma Y'Y) a - gamma Y' g,
+
+    with R the upper triangle of S'Y (R_ij = s_i'y_j for i <= j) and D its diagonal.
 
     Args:
         g: (b, n) gradients.
-        S, Y: (b, m, n) steps and gradient changes, the newest pair in slot ``m - 1``; a
-            sample with ``count`` pairs holds them in slots ``m - count .. m - 1`` and zeros
-            (with ``rho = 0``) in the others.
-        rho: (b, m) ``1 / y's`` per slot (0 in the empty slots).
+        S, Y: (b, m, n) steps and gradient changes, oldest first, the newest pair in slot
+            ``m - 1``; a sample with ``count`` pairs holds zeros in slots ``0 .. m - count - 1``.
+        rho: (b, m) ``1 / y's`` per slot (0 in the empty slots; unused here).
         count: (b,) long, valid pairs per sample.
         h_diag: (b,) initial inverse-Hessian scale ``gamma = s'y / y'y`` of the newest pair.
         slots: an upper bound on ``count`` known to the caller (None: m); only the newest
-            ``slots`` slots are visited.
+            ``slots`` slots take part.
 
     Returns:
-        d: (b, n). An empty slot adds exactly nothing (its alpha and beta are 0 and its
-        vectors are 0), so a sample's direction is bitwise that of a history of its own length.
+        d: (b, n). An empty slot (zero vectors, R_ii set to 1) adds exactly nothing, so a
+        sample's direction does not depend on the others' histories.
     """
     m = S.shape[1]
-    lo = m - (m if slots is None else max(0, min(m, int(slots))))
-    q = g.neg()
-    al = [None] * m
-    for j in range(m - 1, lo - 1, -1):
-        a = _dot(S[:, j], q) * rho[:, j]
-        al[j] = a
-        q = q - a.unsqueeze(-1) * Y[:, j]
-    r = q * h_diag.unsqueeze(-1)
-    for j in range(lo, m):
-        be = _dot(Y[:, j], r) * rho[:, j]
-        r = r + (al[j] - be).unsqueeze(-1) * S[:, j]
-    return r
+    k = m if slots is None else max(1, min(m, int(slots)))
+    S, Y = S[:, m - k:], Y[:, m - k:]
+    empty = torch.arange(k, device=g.device).unsqueeze(0) < (k - count.clamp(max=k)).unsqueeze(1)  # (b, k)
+    gam = h_diag.unsqueeze(-1)
+    SY = torch.bmm(S, Y.transpose(1, 2))  # (b, k, k): s_i'y_j
+    R = torch.triu(SY) + torch.diag_embed(empty.to(g.dtype))
+    D = torch.diagonal(SY, dim1=1, dim2=2)
+    YY = torch.bmm(Y, Y.transpose(1, 2))
+    u = torch.bmm(S, g.unsqueeze(-1))  # (b, k, 1)
+    v = torch.bmm(Y, g.unsqueeze(-1)) * gam.unsqueeze(-1)
+    a = torch.linalg.solve_triangular(R, u, upper=True)
+    rhs = D.unsqueeze(-1) * a + torch.bmm(YY, a) * gam.unsqueeze(-1) - v
+    p1 = torch.linalg.solve_triangular(R.transpose(1, 2), rhs, upper=False)
+    Hg = (gam * g + torch.bmm(S.transpose(1, 2), p1).squeeze(-1)
+          - gam * torch.bmm(Y.transpose(1, 2), a).squeeze(-1))
+    return Hg.neg()
 
 
 def _sel(mask: Tensor, a: Tensor, b: Tensor) -> Tensor:

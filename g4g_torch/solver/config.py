@@ -33,9 +33,12 @@ class GraspSolverCfg:
     rho_factor: float = 10.0
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
-    inner_solver: str = "batched"  #: both players' inner solver: 'batched' (one L-BFGS per sample,
-    #: g4g_torch.optim.batched_lbfgs: a grasp does not depend on its batch) or 'torch' (the design's
-    #: reference, torch.optim.LBFGS over the batch's summed objective)
+    inner_solver: str = "torch"  #: both players' inner solver: 'torch' (torch.optim.LBFGS over the
+    #: batch's summed objective: one line search, history and stop test for the batch) or 'batched'
+    #: (g4g_torch.optim.batched_lbfgs, one L-BFGS per sample: a grasp does not depend on the other
+    #: grasps of its batch, bitwise in float64 with ATEN_CPU_CAPABILITY=default). Measured
+    #: (tools/bench_engine.py, game, cube_small; experiments/engine/): 'batched' takes 1.3 to 1.5
+    #: times as long per grasp at batch 1 and 64, so 'torch' stays the default
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
     #: README, "Per-hand solver defaults"); GraspSolver.cfg holds the value used

@@ -38,6 +38,8 @@ class GraspSolver:
 
     def __init__(self, hand: Union[HandModel, str], cfg: Optional[GraspSolverCfg] = None):
         self.cfg = cfg or GraspSolverCfg()
+        if self.cfg.inner_solver not in ("batched", "torch"):
+            raise ValueError(f"GraspSolverCfg.inner_solver: {self.cfg.inner_solver!r} is not 'batched' or 'torch'")
         if self.cfg.tune_malloc and str(self.cfg.device).startswith("cpu"):
             tune_malloc()
         dt = getattr(torch, self.cfg.dtype)
