@@ -120,3 +120,31 @@ def test_generate_output_is_the_same_for_every_batch_size(tmp_path):
                        cwd=str(REPO), timeout=1200)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout.strip().splitlines()[-1]) == {"1": 0.0, "3": 0.0, "5": 0.0}
+
+
+_PACK = textwrap.dedent("""
+    import json, sys
+    import numpy as np
+    from g4g_torch.data.generate import GenerateConfig, generate
+    from g4g_torch.data.schema import chunk_files, read_chunk
+    out = {}
+    for sb in (None, 12):
+        d = sys.argv[1] + f"/sb{sb}"
+        r = generate(GenerateConfig(robot="barrett", objects="cube_small,cylinder_can,mug", grasps_per_object=4,
+                                    batch_size=2, solve_batch=sb, method="player1", seed=3,
+                                    solver={"dtype": "float64", "inner_solver": "batched"}), d, progress=False)
+        assert r.units_written == 6 and not r.failed
+        out[str(sb)] = np.concatenate([read_chunk(f)["qpos"] for f in sorted(chunk_files(d))])
+    print(json.dumps(float(np.abs(out["None"] - out["12"]).max())))
+""")
+
+
+def test_generate_packs_units_of_several_objects_into_one_solve(tmp_path):
+    """--solve-batch 12: the six 2-grasp chunks of three objects are solved as one batch of 12,
+    and the chunks are bitwise those of one solve per chunk (batched inner solver, float64,
+    ATEN_CPU_CAPABILITY=default)."""
+    env = dict(os.environ, ATEN_CPU_CAPABILITY="default")
+    r = subprocess.run([sys.executable, "-c", _PACK, str(tmp_path)], capture_output=True, text=True, env=env,
+                       cwd=str(REPO), timeout=1200)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.strip().splitlines()[-1]) == 0.0

@@ -33,7 +33,7 @@ def cmd_generate(args) -> int:
             raise ValueError(f"--threads must be >= 1, got {args.threads}")
         solver["threads"] = args.threads
     cfg = GenerateConfig(robot=args.robot, objects=args.objects, grasps_per_object=args.grasps_per_object,
-                         batch_size=args.batch_size, seed=args.seed, method=args.method, label_sim=args.label_sim,
+                         batch_size=args.batch_size, solve_batch=args.solve_batch, seed=args.seed, method=args.method, label_sim=args.label_sim,
                          format=args.format, store_points=args.store_points, scale=args.scale, solver=solver,
                          device=args.device, sim=parse_options(args.sim, "--sim"),
                          certify_starts=args.certify_starts, certify_contact_tol=args.certify_contact_tol,
@@ -67,7 +67,10 @@ def register(subparsers):
     p.add_argument("--grasps-per-object", type=int, required=True, help="grasps per object (N)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--method", choices=["game", "player1"], default="game")
-    p.add_argument("--batch-size", type=int, default=8, help="grasps per solve and per chunk file")
+    p.add_argument("--batch-size", type=int, default=8, help="grasps per chunk file (and per solve, without --solve-batch)")
+    p.add_argument("--solve-batch", type=int, default=None, metavar="N",
+                   help="grasps per solve, packed across objects (chunks stay --batch-size); with "
+                        "--solver inner_solver=batched the data do not depend on it")
     p.add_argument("--label-sim", action="store_true", help="label each grasp by simulation (g4g_torch.sim.evaluate)")
     p.add_argument("--sim", action="append", metavar="KEY=VALUE", help="a SimConfig field (repeatable)")
     p.add_argument("--seed", type=int, default=0)

@@ -86,6 +86,12 @@ class GenerateConfig:
     #: skipped as failed, with the ObjectError). Not in the hash: it writes nothing different, it only
     #: lets a resumed run fill in the objects it refused.
     allow_large: bool = False
+    #: grasps per solve, packed across objects: consecutive pending units (of one object or of
+    #: several) share one batch of at most this many grasps (:meth:`GraspSolver.solve_units`), and
+    #: each unit is still written as its own chunk. None: each unit is one solve (``batch_size``).
+    #: With ``solver={"inner_solver": "batched"}`` a grasp does not depend on its batch, so the
+    #: data are the same whatever this is.
+    solve_batch: Optional[int] = None
 
     def __post_init__(self):
         for k in ("grasps_per_object", "batch_size"):
@@ -105,6 +111,9 @@ class GenerateConfig:
             raise ValueError(f"certify_contact_tol must be a number >= 0 (m), got {self.certify_contact_tol!r}")
         if not isinstance(self.allow_large, (bool, np.bool_)):
             raise ValueError(f"allow_large must be a bool, got {self.allow_large!r}")
+        if self.solve_batch is not None and (isinstance(self.solve_batch, bool) or not isinstance(
+                self.solve_batch, (int, np.integer)) or self.solve_batch < 1):
+            raise ValueError(f"solve_batch must be None or a positive int, got {self.solve_batch!r}")
 
     def solver_cfg(self):
         """The :class:`~g4g_torch.solver.GraspSolverCfg` (:func:`g4g_torch.solver.options.solver_cfg`:
@@ -412,6 +421,8 @@ def run_config(cfg: GenerateConfig, objects: Sequence[ObjectSpec], hand_config) 
         "store_points": bool(cfg.store_points),
         "file_format": cfg.format,
     }
+    if cfg.solve_batch is not None and solver.get("inner_solver") != "batched":
+        d["solve_batch"] = int(cfg.solve_batch)  # a shared inner solver's answers depend on the batch
     if cfg.certify_starts:  # absent otherwise: runs without the label keep their hash
         d["certify"] = {"starts": int(cfg.certify_starts), "contact_tol": float(cfg.certify_contact_tol)}
     return json.loads(json.dumps(d, default=str))
@@ -479,37 +490,84 @@ def _run_job(job: _Job, progress: Optional[Callable[[int, str], None]] = None,
 
         writer = SummaryWriter(log_dir=str(job.tensorboard))
     try:
-        for unit in job.units:
-            spec = job.objects[unit.obj]
+        def solved_units():
+            """(unit, spec, obj, res) of the pending units, solved alone or packed across objects."""
+            nonlocal solver, cache
+            pack, size = [], 0
+            for unit in job.units:
+                spec = job.objects[unit.obj]
+                path = chunk_path(job.out, spec.id, unit.chunk, cfg.format)
+                for stale in stale_temporaries(path):
+                    stale.unlink(missing_ok=True)  # left by a kill -9 of the process that owned this unit
+                if path.exists() and _chunk_ok(path, job.config_hash):
+                    stats["units_skipped"] += 1
+                    if progress:
+                        progress(unit.size, spec.id)
+                    continue
+                if spec.id in failed_ids:
+                    if progress:
+                        progress(unit.size, spec.id)
+                    continue
+                if solver is None:  # not per object: a bad robot is no object's failure
+                    solver = GraspSolver(cfg.robot, cfg.solver_cfg())
+                try:
+                    if cache[0] != spec.id:
+                        cache = (spec.id, None)
+                        cache = (spec.id, _load(spec, cfg.scale, cfg.allow_large))
+                    obj = cache[1]
+                except KeyboardInterrupt:
+                    raise
+                except Exception as exc:
+                    fail(spec, unit, exc)
+                    continue
+                limit = cfg.solve_batch or 0
+                if pack and size + unit.size > limit:
+                    yield from solve_pack(pack)
+                    pack, size = [], 0
+                pack.append((unit, spec, obj))
+                size += unit.size
+                if size >= limit:
+                    yield from solve_pack(pack)
+                    pack, size = [], 0
+            if pack:
+                yield from solve_pack(pack)
+
+        def fail(spec, unit, exc, what=""):
+            failed_ids.add(spec.id)
+            msg = str(exc) if isinstance(exc, ValueError) else f"{type(exc).__name__}: {exc}"
+            stats["failed"].append({"id": spec.id, "source": spec.source, "chunk": unit.chunk, "error": what + msg})
+            if progress:
+                progress(unit.size, spec.id)
+
+        def solve_pack(pack):
+            pack = [p for p in pack if p[1].id not in failed_ids]
+            if len(pack) > 1:
+                try:
+                    results = solver.solve_units([(obj, u.seed, u.start, u.size) for u, _, obj in pack])
+                except KeyboardInterrupt:
+                    raise
+                except Exception:  # solve the units alone, to put the failure on its object
+                    results = None
+                if results is not None:
+                    total = sum(u.size for u, _, _ in pack)
+                    for (unit, spec, obj), res in zip(pack, results):
+                        res.seconds = res.seconds * unit.size / total  # its share of the batch's time
+                        yield unit, spec, obj, res
+                    return
+            for unit, spec, obj in pack:
+                if spec.id in failed_ids:
+                    continue
+                try:
+                    res = solver.solve(obj, num_grasps=unit.size, seed=unit.seed, first_index=unit.start)
+                except KeyboardInterrupt:
+                    raise
+                except Exception as exc:
+                    fail(spec, unit, exc)
+                    continue
+                yield unit, spec, obj, res
+
+        for unit, spec, obj, res in solved_units():
             path = chunk_path(job.out, spec.id, unit.chunk, cfg.format)
-            for stale in stale_temporaries(path):
-                stale.unlink(missing_ok=True)  # left by a kill -9 of the process that owned this unit
-            if path.exists() and _chunk_ok(path, job.config_hash):
-                stats["units_skipped"] += 1
-                if progress:
-                    progress(unit.size, spec.id)
-                continue
-            if spec.id in failed_ids:
-                if progress:
-                    progress(unit.size, spec.id)
-                continue
-            if solver is None:  # not per object: a bad robot is no object's failure
-                solver = GraspSolver(cfg.robot, cfg.solver_cfg())
-            try:
-                if cache[0] != spec.id:
-                    cache = (spec.id, None)
-                    cache = (spec.id, _load(spec, cfg.scale, cfg.allow_large))
-                obj = cache[1]
-                res = solver.solve(obj, num_grasps=unit.size, seed=unit.seed, first_index=unit.start)
-            except KeyboardInterrupt:
-                raise
-            except Exception as exc:
-                failed_ids.add(spec.id)
-                msg = str(exc) if isinstance(exc, ValueError) else f"{type(exc).__name__}: {exc}"
-                stats["failed"].append({"id": spec.id, "source": spec.source, "chunk": unit.chunk, "error": msg})
-                if progress:
-                    progress(unit.size, spec.id)
-                continue
             controls, sim_res, sim_s = None, None, 0.0
             if sim is not None:
                 try:

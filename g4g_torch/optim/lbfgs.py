@@ -317,12 +317,13 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
     f, g = _eval(fun, x, idx)
     f, g = _sanitize(f, g)
     fevals = 1
-    out_x = x.clone()
+    # the search is monotone (every step passes Armijo), so a sample's best point is its last
+    # one: the outputs are written when a sample leaves the working set
+    out_x, out_f = x.clone(), f.clone()
     out_iters = torch.zeros(B, dtype=torch.long, device=dev)
     finite = torch.isfinite(f)
     out_conv = finite & (g.abs().amax(-1) <= cfg.tolerance_grad)
     alive = finite & ~out_conv if cfg.max_iter > 0 else torch.zeros_like(out_conv)
-    out_f = f.clone()
 
     keep = alive.nonzero().squeeze(1)
     pos, sid = keep, idx.index_select(0, keep)
@@ -339,25 +340,33 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
     ne = torch.ones(b, dtype=torch.long, device=dev)  # evaluations so far (the start's included)
     max_eval = cfg.max_iter * 5 // 4 if cfg.max_eval is None else int(cfg.max_eval)
     new_dir = torch.ones(b, dtype=torch.bool, device=dev)  # the sample starts an iteration
+    all_new = True  # host copy: every active sample starts an iteration this round
     has_acc = torch.zeros(b, dtype=torch.bool, device=dev)  # an improving trial is kept
-    x_acc, f_acc, g_acc = x.clone(), f.clone(), g.clone()
+    x_acc, f_acc, g_acc = x, f, g
     d = torch.zeros_like(x)
     t = x.new_zeros(b)
     gtd = x.new_zeros(b)
+    zero_l = torch.zeros(b, dtype=torch.long, device=dev)
+    conv = torch.zeros(b, dtype=torch.bool, device=dev)
 
     rounds = 0  # an upper bound on every sample's count of pairs
     while b:
         # ---- new iterations: direction, first trial step ----
-        first = new_dir & (its == 0)
-        d_new = _two_loop(g, S, Y, rho, count, h_diag, slots=rounds) if rounds else g.neg()
-        d = _sel(new_dir, torch.where(first.unsqueeze(-1), g.neg(), d_new), d)
-        t0 = torch.where(first, (1.0 / g.abs().sum(-1)).clamp(max=1.0), torch.ones_like(t))
-        t = torch.where(new_dir, t0, t)
-        gtd = torch.where(new_dir, _dot(g, d), gtd)
+        if rounds == 0:
+            d = g.neg()
+            t = (1.0 / g.abs().sum(-1)).clamp(max=1.0)
+            gtd = _dot(g, d)
+        else:
+            d_new = _two_loop(g, S, Y, rho, count, h_diag, slots=rounds)
+            if all_new:
+                d, t, gtd = d_new, torch.ones_like(t), _dot(g, d_new)
+            else:
+                d = _sel(new_dir, d_new, d)
+                t = torch.where(new_dir, torch.ones_like(t), t)
+                gtd = torch.where(new_dir, _dot(g, d), gtd)
+            ls, ex = torch.where(new_dir, zero_l, ls), torch.where(new_dir, zero_l, ex)
+            has_acc = has_acc & ~new_dir
         bad = new_dir & ~(gtd < -cfg.tolerance_change)  # no descent (or not finite): converged
-        zero = torch.zeros_like(ls)
-        ls, ex = torch.where(new_dir, zero, ls), torch.where(new_dir, zero, ex)
-        has_acc = has_acc & ~new_dir
 
         # ---- one batched evaluation of every active sample's trial point ----
         x_try = x + t.unsqueeze(-1) * d
@@ -374,15 +383,17 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         take_try = improving & ~grow
         take_acc = has_acc & ~improving
         ok = take_try | take_acc  # the iteration ends with a step
-        # keep a growing trial and try a longer step next round
-        x_acc, f_acc, g_acc = _sel(grow, x_try, x_acc), torch.where(grow, fe, f_acc), _sel(grow, ge, g_acc)
-        t_acc_next = t * cfg.expand
-        has_acc = has_acc | grow
-        ex = ex + grow.long()
-
-        x_new = _sel(take_try, x_try, x_acc)
-        f_new = torch.where(take_try, fe, f_acc)
-        g_new = _sel(take_try, ge, g_acc)
+        all_ok = bool(take_try.all())  # host: every sample steps to its trial (the usual round)
+        if all_ok:
+            x_new, f_new, g_new = x_try, fe, ge
+        else:
+            x_new = _sel(take_try, x_try, x_acc)
+            f_new = torch.where(take_try, fe, f_acc)
+            g_new = _sel(take_try, ge, g_acc)
+            # keep a growing trial and try a longer step next round
+            x_acc, f_acc, g_acc = _sel(grow, x_try, x_acc), torch.where(grow, fe, f_acc), _sel(grow, ge, g_acc)
+            has_acc = has_acc | grow
+            ex = ex + grow.long()
 
         # a step: the curvature pair, the new point, the stop tests
         s = x_new - x
@@ -395,40 +406,45 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         count = torch.where(upd, (count + 1).clamp(max=m), count)
         h_diag = torch.where(upd, ys / _dot(y, y), h_diag)
         f_prev = f
-        x = _sel(ok, x_new, x)
-        f = torch.where(ok, f_new, f)
-        g = _sel(ok, g_new, g)
+        if all_ok:
+            x, f, g = x_new, f_new, g_new
+        else:
+            x, f, g = _sel(ok, x_new, x), torch.where(ok, f_new, f), _sel(ok, g_new, g)
         its = its + ok.long()
         conv_ok = ok & ((g.abs().amax(-1) <= cfg.tolerance_grad)
                         | (s.abs().amax(-1) <= cfg.tolerance_change)
                         | ((f - f_prev).abs() < cfg.tolerance_change))
-
-        # no step yet: grow, or backtrack
-        den = 2.0 * (fe - f - gtd * t)
-        quad = torch.where(torch.isfinite(den) & (den > 0), -gtd * t * t / den, 0.5 * t)
-        back = ~ok & ~grow & ~bad
-        spent = back & ~budget  # the budget is gone mid-search: stop where the sample is
-        t = torch.where(grow, t_acc_next, torch.where(back, torch.minimum(torch.maximum(quad, 0.1 * t), 0.5 * t), t))
-        ls = ls + back.long()
-        stuck = back & (ls > cfg.max_ls)
-
-        # ---- record, stop, compact ----
-        better = ok & (f <= out_f.index_select(0, pos))
-        out_x.index_copy_(0, pos, _sel(better, x, out_x.index_select(0, pos)))
-        out_f.index_copy_(0, pos, torch.where(better, f, out_f.index_select(0, pos)))
-        out_iters.index_copy_(0, pos, its)
-        conv = bad | conv_ok | stuck
-        out_conv.index_copy_(0, pos, conv)
-        done = conv | spent | (ok & ((its >= cfg.max_iter) | ~budget))
+        conv = bad | conv_ok
+        done = conv | (ok & ((its >= cfg.max_iter) | ~budget))
+        if not all_ok:  # no step yet: grow, or backtrack
+            den = 2.0 * (fe - f - gtd * t)
+            quad = torch.where(torch.isfinite(den) & (den > 0), -gtd * t * t / den, 0.5 * t)
+            back = ~ok & ~grow & ~bad
+            t = torch.where(grow, t * cfg.expand,
+                            torch.where(back, torch.minimum(torch.maximum(quad, 0.1 * t), 0.5 * t), t))
+            ls = ls + back.long()
+            stuck = back & (ls > cfg.max_ls)
+            conv = conv | stuck
+            done = done | conv | (back & ~budget)  # the budget is gone mid-search: stop there
         new_dir = ok
+        all_new = all_ok
+
+        # ---- stop, record, compact ----
         keep = (~done).nonzero().squeeze(1)  # the per-round host sync
         if keep.numel() == b:
             continue
+        gone = done.nonzero().squeeze(1)
+        at = pos.index_select(0, gone)
+        out_x.index_copy_(0, at, x.index_select(0, gone))
+        out_f.index_copy_(0, at, f.index_select(0, gone))
+        out_iters.index_copy_(0, at, its.index_select(0, gone))
+        out_conv.index_copy_(0, at, conv.index_select(0, gone))
         b = keep.numel()
         pos, sid, x, f, g, d, t, gtd = (v.index_select(0, keep) for v in (pos, sid, x, f, g, d, t, gtd))
-        S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir = (
-            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir))
+        S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir, zero_l = (
+            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir, zero_l))
         has_acc, x_acc, f_acc, g_acc = (v.index_select(0, keep) for v in (has_acc, x_acc, f_acc, g_acc))
+        all_new = all_new or bool(new_dir.all())
 
     return LBFGSResult(out_x, out_f, out_iters, fevals, out_conv)
 
