@@ -17,11 +17,11 @@ the solve seconds per grasp, and each variant's difference from ``--baseline`` w
 interval from a paired bootstrap over the solves (seed, object, chunk).
 
     # the game against Player1 on D(R,O)'s validate objects, in simulation
-    python experiments/compare.py --objects ../shared/objects/cmap/validate.txt --hands barrett,allegro \\
+    python experiments/compare.py --objects $G4G_REFERENCE_DIR/objects/cmap/validate.txt --hands barrett,allegro \\
         --grasps 10 --out runs/validate
     # a solver variant against the default game, scored by the certificate only, two seeds
-    python experiments/compare.py --methods game --variant lead p1_escape_leading=true --baseline game \\
-        --no-sim --certify-starts 32 --grasps 16 --seeds 1000,1100 --out runs/lead
+    python experiments/compare.py --methods game --variant margin0 p1_escape_margin=0 --baseline game \\
+        --no-sim --certify-starts 32 --grasps 16 --seeds 1000,1100 --out runs/margin0
 """
 from __future__ import annotations
 

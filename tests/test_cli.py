@@ -156,7 +156,7 @@ def test_bench_json():
 @pytest.mark.slow
 def test_bench_workers_and_solver_options():
     r = g4g("bench", "--robot", "barrett", "--batch", "2", "--objects", "cube_small", *FAST, "--workers", "2",
-            "--solver", "p1_warm_start=true", "--json")
+            "--solver", "p1_escape_margin=0", "--json")
     doc = json.loads(r.stdout)
     assert doc["workers"] == 2 and doc["grasps"] == 4  # each worker solves every object once
     assert doc["objects"]["cube_small"]["grasps"] == 4
@@ -182,19 +182,9 @@ def test_grasp_cuda_without_cuda_is_a_clear_error():
     assert r.returncode == 2 and "CUDA is not available" in r.stderr and "Traceback" not in r.stderr
 
 
-@pytest.mark.slow
-def test_grasp_interior_points_option(tmp_path):
-    import numpy as np
-
-    out = tmp_path / "g.npz"
-    g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--method", "player1", *FAST,
-        "--interior-points", "8", "--certify-starts", "0", "--out", str(out))
-    with np.load(out, allow_pickle=False) as z:
-        assert int(z["num_interior_points"]) == 8 and int(z["num_points"]) == int(z["num_interior_points"]) + \
-            json.loads(str(z["config_json"]))["num_points"]
-    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--num", "1", "--interior-points", "-2",
-            check=False)
-    assert r.returncode == 2 and "interior_points" in r.stderr and "Traceback" not in r.stderr
+def test_removed_solver_flags_are_refused():
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--interior-points", "8", check=False)
+    assert r.returncode == 2 and "--interior-points" in r.stderr
 
 
 def test_grasp_file_records_the_hands_solver_default(tmp_path):
@@ -304,9 +294,9 @@ def test_viz_takes_a_generate_chunk_and_a_folder(tmp_path, capsys):
 def test_parse_options_errors_name_the_item():
     from g4g_torch.solver.options import parse_options
 
-    assert parse_options(["T=5", "dtype=float64", "escape_fractions=[0.5, 1]", "p1_inner_iters=null",
-                          "p1_warm_start=true"], "--solver") == {
-        "T": 5, "dtype": "float64", "escape_fractions": [0.5, 1], "p1_inner_iters": None, "p1_warm_start": True}
+    assert parse_options(["T=5", "dtype=float64", "xs=[0.5, 1]", "p1_inner_iters=null",
+                          "tune_malloc=true"], "--solver") == {
+        "T": 5, "dtype": "float64", "xs": [0.5, 1], "p1_inner_iters": None, "tune_malloc": True}
     assert parse_options(None, "--solver") == {}
     for items, needle in ((["T"], "--solver 'T': expected KEY=VALUE"), (["=3"], "key before '=' is empty"),
                           (["T=1", "T=2"], "--solver T: given twice")):
@@ -317,17 +307,19 @@ def test_parse_options_errors_name_the_item():
 def test_solver_cfg_refuses_unknown_keys_and_wrong_types():
     from g4g_torch.solver.options import solver_cfg
 
-    cfg = solver_cfg({"T": 3, "rho0": 2, "escape_fractions": [0.5, 1.0], "p1_inner_iters": None}, method="player1")
-    assert cfg.T == 3 and cfg.rho0 == 2.0 and isinstance(cfg.rho0, float) and cfg.escape_fractions == (0.5, 1.0)
+    cfg = solver_cfg({"T": 3, "rho0": 2, "p1_inner_iters": None}, method="player1")
+    assert cfg.T == 3 and cfg.rho0 == 2.0 and isinstance(cfg.rho0, float)
     assert cfg.method == "player1" and cfg.p1_inner_iters is None
     for opts, needle in (({"no_such_field": 1}, "--solver no_such_field=1: 'no_such_field' is not a GraspSolverCfg field"),
                          ({"T": "abc"}, "--solver T='abc': T must be an integer, got str 'abc'"),
                          ({"T": 2.5}, "T=2.5: T must be an integer"),
                          ({"T": True}, "T=True: T must be an integer"),
                          ({"rho0": "big"}, "rho0='big': rho0 must be a number"),
-                         ({"p1_warm_start": "yes"}, "p1_warm_start='yes': p1_warm_start must be true or false"),
+                         ({"tune_malloc": "yes"}, "tune_malloc='yes': tune_malloc must be true or false"),
                          ({"p1_inner_iters": "x"}, "p1_inner_iters='x': p1_inner_iters must be an integer or null"),
-                         ({"escape_fractions": 1.0}, "escape_fractions=1.0: escape_fractions must be a list"),
+                         ({"T": [1, 2]}, "T=[1, 2]: T must be an integer"),
+                         # an option measured not to pay is removed, not kept off (docs/departures.md)
+                         ({"p1_warm_start": True}, "'p1_warm_start' is not a GraspSolverCfg field"),
                          ({"method": "game"}, "'method' is set by its own option"),
                          ({"T": 0}, "--solver T=0: T must be >= 1")):
         with pytest.raises(ValueError, match=re.escape(needle)):

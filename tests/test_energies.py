@@ -130,23 +130,6 @@ def test_phi_sign_inside_and_outside():
     torch.testing.assert_close(out_link, E.psi_ellipsoid(foci, b, points_link)[:, 0, 0])
 
 
-def test_smooth_min_is_lower_bound_and_converges(scene):
-    hard = E.phi(*_geometry(scene))
-    n_pairs = E.psi(*_geometry(scene)).shape[-1]
-    previous = None
-    for tau in [1e-1, 1e-2, 1e-3, 1e-5]:
-        soft = E.phi(*_geometry(scene), smooth=tau)
-        assert (soft <= hard + 1e-15).all()
-        assert (hard - soft <= tau * math.log(n_pairs) + 1e-15).all()
-        if previous is not None:
-            assert (soft >= previous).all()
-        previous = soft
-    torch.testing.assert_close(previous, hard, atol=1e-4, rtol=0)
-    assert (E.phi(*_geometry(scene), smooth=1e-1) < hard - 1e-3).any()  # it is not the hard min
-    with pytest.raises(ValueError):
-        E.phi(*_geometry(scene), smooth=0.0)
-
-
 def test_penetration_hand_case():
     centres = _t([[[0.0, 0.0, 0.0]]])
     points = _t([[[0.2, 0.0, 0.0], [0.0, 0.4, 0.0], [2.0, 0.0, 0.0]]])
@@ -301,7 +284,6 @@ def test_batch_equals_loop(scene, gen):
         (lambda f_: E.ellipsoid_semi_major(f_, b), (f,)),
         (lambda c_, f_, p_: E.psi(c_, r, f_, b, p_), (c, f, p)),
         (lambda c_, f_, p_: E.phi(c_, r, f_, b, p_), (c, f, p)),
-        (lambda c_, f_, p_: E.phi(c_, r, f_, b, p_, smooth=0.01), (c, f, p)),
         (lambda c_, f_, p_: E.penetration(c_, r, f_, b, p_), (c, f, p)),
         (lambda c_, f_, p_: E.penetration_depth(c_, r, f_, b, p_), (c, f, p)),
         (lambda c_, f_: E.phi_self_pairs(c_, r, f_, b, sphere_pairs, ell_pairs), (c, f)),
@@ -338,35 +320,11 @@ def test_gradcheck_psi_terms(scene):
     assert gradcheck(E.psi, _req(c, r, f, b, p))
 
 
-def test_gradcheck_axis_push(scene):
-    c, r, f, b, p = _geometry(scene)
-    assert gradcheck(lambda f_, b_, p_: E.psi_ellipsoid(f_, b_, p_, axis_push=1.5), _req(f, b, p))
-
-
-def test_axis_push_keeps_the_zero_set_and_removes_the_stationary_point():
-    g = torch.Generator().manual_seed(5)
-    foci = torch.tensor([[[[-0.02, 0.0, 0.0], [0.02, 0.0, 0.0]]]], dtype=DT)  # (1, 1, 2, 3)
-    b = torch.tensor([0.012], dtype=DT)
-    pts = (torch.rand(1, 4000, 3, generator=g, dtype=DT) - 0.5) * torch.tensor([0.08, 0.04, 0.04], dtype=DT)
-    plain, pushed = E.psi_ellipsoid(foci, b, pts), E.psi_ellipsoid(foci, b, pts, axis_push=1.0)
-    assert bool((plain < 0).any()) and bool((plain > 0).any())
-    assert torch.equal(plain < 0, pushed < 0) and torch.equal(plain > 0, pushed > 0)  # same sign everywhere
-    outside = E.axis_push_factor(foci[0, 0], b[0], pts[0], 1.0) == 1.0  # beyond the capsule: unchanged
-    assert bool(outside.any()) and torch.equal(plain[0, 0][outside], pushed[0, 0][outside])
-    # a point 1 mm off the focal segment, at its middle: the plain clearance is nearly stationary,
-    # the pushed one has a gradient of order 1 pointing off the axis
-    p = torch.tensor([[[0.0, 0.001, 0.0]]], dtype=DT, requires_grad=True)
-    g_plain = torch.autograd.grad(E.psi_ellipsoid(foci, b, p).sum(), p)[0]
-    g_push = torch.autograd.grad(E.psi_ellipsoid(foci, b, p, axis_push=1.0).sum(), p)[0]
-    assert float(g_plain.norm()) < 0.1 and float(g_push[0, 0, 1]) > 0.3
-
-
-@pytest.mark.parametrize("smooth", [None, 0.02])
-def test_gradcheck_phi(scene, smooth):
+def test_gradcheck_phi(scene):
     c, r, f, b, p = _geometry(scene)
     values = E.psi(c, r, f, b, p).sort(-1).values
     assert (values[:, 1] - values[:, 0] > 1e-4).all()  # generic: no ties at the min
-    assert gradcheck(lambda *a: E.phi(*a, smooth=smooth), _req(c, r, f, b, p))
+    assert gradcheck(E.phi, _req(c, r, f, b, p))
 
 
 def test_gradcheck_penetration(gen):
@@ -381,13 +339,12 @@ def test_gradcheck_penetration(gen):
     assert gradcheck(E.penetration_depth, _req(c, r, f, b, p))
 
 
-@pytest.mark.parametrize("smooth", [None, 0.05])
-def test_gradcheck_phi_self(scene, smooth):
+def test_gradcheck_phi_self(scene):
     c, r, f, b, _ = _geometry(scene)
     sphere_pairs = torch.tensor([[0, 1], [0, 2], [1, 2]])
     ell_pairs = torch.tensor([[0, 2], [1, 0], [1, 1]])
     assert gradcheck(lambda *a: E.phi_self_pairs(*a, sphere_pairs, ell_pairs), _req(c, r, f, b))
-    assert gradcheck(lambda *a: E.phi_self(*a, sphere_pairs, ell_pairs, smooth=smooth), _req(c, r, f, b))
+    assert gradcheck(lambda *a: E.phi_self(*a, sphere_pairs, ell_pairs), _req(c, r, f, b))
 
 
 def test_gradcheck_J(scene):
@@ -468,9 +425,6 @@ def test_psi_pairs_equal_the_dense_psi(scene, gen, per_sample_radii):
     torch.testing.assert_close(c1.grad, c2.grad, atol=1e-12, rtol=0)
     torch.testing.assert_close(f1.grad, f2.grad, atol=1e-12, rtol=0)
     assert gradcheck(lambda c_, f_, p_: E.psi_pairs(c_, r, f_, b, p_, rows, cols), _req(c, f, pts))
-    pushed = E.psi(c, r, f, b, pts, axis_push=1.0)
-    torch.testing.assert_close(E.psi_pairs(c, r, f, b, pts, rows, cols, axis_push=1.0), pushed[rows, cols],
-                               atol=1e-13, rtol=0)
 
 
 def test_psi_below_equals_the_psi_test_without_square_roots():

@@ -29,7 +29,7 @@ def _module(name):
 
 def _compare_args(out, *extra):
     return ["--out", str(out), "--hands", "barrett", "--objects", "cube_small", "--grasps", "2", "--methods",
-            "player1", "--variant", "stiff", "method=player1", "p1_stiff_start=10.0", "--certify-starts", "2",
+            "player1", "--variant", "stiff", "method=player1", "p1_rescue_scale=100.0", "--certify-starts", "2",
             "--draws", "200", "--sim", "grasp_s=0.5", "--sim", "push_s=0.5", *SMALL, *extra]
 
 
@@ -56,7 +56,7 @@ def test_compare_report_matches_the_runs_grasps(compare_run):
     assert prov["commit"] and prov["version"] and prov["date"].endswith("Z")
     assert prov["hardware"]["cpu_count"] >= 1 and prov["hardware"]["processor"]
     assert [p["command"] for p in rep["runs_made_by"]] == [prov["command"]]
-    assert rep["baseline"] == "player1" and rep["variants"]["stiff"]["solver"]["p1_stiff_start"] == 10.0
+    assert rep["baseline"] == "player1" and rep["variants"]["stiff"]["solver"]["p1_rescue_scale"] == 100.0
     res = rep["results"]["barrett"]
     assert list(res) == ["player1", "stiff"]
     for v in ("player1", "stiff"):

@@ -103,10 +103,12 @@ def test_player1_answers_the_previous_escape():
     assert torch.allclose(p1.seen_deltas[1][3], SCRIPTS[3][0])
 
 
-def test_paper_stall_rule_on_norms():
-    # with the paper's test on |delta|, the alternating sample stalls at round 2 (equal norms)
-    out, _ = run(stall_on_norm=True)
-    assert STATUS_NAMES[int(out.status[1])] == "stalled" and int(out.rounds[1]) == 2
+def test_stall_rule_compares_the_twists_not_their_norms():
+    # the alternating sample's escapes have equal norms from round 2 on, but they are new twists:
+    # it is not stalled there (the paper's test on |delta| would stop it), it plays on to a cycle
+    out, _ = run()
+    assert float(SCRIPTS[1][0].norm()) == float(SCRIPTS[1][1].norm())
+    assert STATUS_NAMES[int(out.status[1])] == "cycle" and int(out.rounds[1]) == 3
 
 
 def test_trace_has_nan_after_stop():
@@ -181,53 +183,6 @@ def test_initial_poses_start_free_of_the_object():
     assert bool((pen <= 1e-6).all()), pen
 
 
-def test_interior_points_enter_the_cloud_but_not_J(cube, tmp_path):
-    """With ``interior_points`` the clouds carry points inside the object after the surface ones:
-    the grasp file redraws them exactly, and J (which must see the surface only) is unchanged
-    by them."""
-    from g4g_torch.game import energies as E
-    from g4g_torch.data.schema import load_scene, save_grasps
-
-    cfg = GraspSolverCfg(method="player1", interior_points=16, **SMALL)
-    s = GraspSolver("barrett", cfg)
-    r = s.solve(cube, num_grasps=2, seed=7)
-    N = cfg.num_points
-    assert r.object_points.shape == (2, N + 16, 3)
-    inner = r.object_points[:, N:].numpy()
-    assert cube.mesh.contains(inner.reshape(-1, 3)).all()
-    save_grasps(tmp_path / "g.npz", r, s.hand, cube, s.cfg)
-    data, hand, obj, clouds = load_scene(tmp_path / "g.npz")
-    assert torch.equal(clouds.to(r.object_points.dtype), r.object_points)
-    from g4g_torch.util.se3 import quaternion_to_matrix
-
-    dt = s.hand.dtype
-    ps = s.hand(r.root_pos.to(dt), quaternion_to_matrix(r.root_quat.to(dt)), r.joint_angles.to(dt))
-    J_surface = E.J(ps.contacts, ps.contact_radii, r.object_points[:, :N].to(dt))
-    assert torch.allclose(r.J.to(dt), J_surface)
-    with pytest.raises(ValueError, match="interior_points"):
-        GraspSolverCfg(interior_points=-1)
-
-
-def test_warm_start_layout_and_determinism(cube):
-    """Player 1's warm start takes the nominal and self multipliers: the first
-    num_fixed_constraints columns of its constraint vector, ahead of the escape terms."""
-    s = GraspSolver("barrett", GraspSolverCfg(p1_warm_start=True, **SMALL))
-    points, centre, state, omega0 = s.prepare(cube, 2, seed=0)
-    delta = torch.tensor([[0.0, 0.0, 0.0, 0.002, 0.0, 0.0]] * 2, dtype=points.dtype)
-    with torch.no_grad():
-        _, groups = s.player1.terms(state, omega0, points, centre, delta)
-    n_fixed = groups["nominal"].shape[1] + groups["self"].shape[1]
-    assert s.player1.num_fixed_constraints(points.shape[1]) == n_fixed
-    cold = s.player1.solve(state, omega0, points, centre, None)
-    assert cold.mu.shape[1] == n_fixed
-    warm = s.player1.solve(state, cold.omega, points, centre, delta, warm=(cold.mu, cold.rho))
-    assert warm.mu.shape[1] == n_fixed + groups["escape"].shape[1]
-    a = s.solve(cube, num_grasps=2, seed=3)
-    b = s.solve(cube, num_grasps=2, seed=3)
-    assert torch.equal(a.joint_angles, b.joint_angles) and a.status == b.status
-    assert int(a.rounds.max()) == 2  # round 2 ran warm-started
-
-
 def test_player1_rescue_re_solves_penetrating_samples_only():
     """Samples that end inside the object are solved again from their start with stiffer
     penalties; the answer is kept only where it penetrates less, the others are untouched.
@@ -251,108 +206,18 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
         GraspSolver("barrett", GraspSolverCfg(p1_rescue_scale=-1.0))
 
 
-def test_player1_rescue_predict_solves_flagged_rows_stiff_at_once(monkeypatch):
-    """With p1_rescue_predict, Player 1 flags the rows whose solve with the plain weights ended
-    inside the object; the game solves those rows with the rescue's weights in its next round (in
-    the same solve as the others) and rescues them, if need be, with the plain weights."""
-    from dataclasses import replace
-
-    from g4g_torch.game import players
-    from g4g_torch.game.players import Player1
-
-    sphere = ObjectModel.builtin("sphere")
-    s = GraspSolver("allegro", GraspSolverCfg(method="game", T=2, W1=6, W2=6, p2_starts=4,
-                                              p1_rescue_predict=True))
-    p1 = s.player1
-    points, centre, state, omega0 = s.prepare(sphere, 6, seed=1)
-    plain = Player1(p1.hand, p1.settings, escape_points=p1.escape_points, escape_margin=p1.escape_margin,
-                    surface_points=p1.surface_points)
-    pen = plain.penetration(state, plain.solve(state, omega0, points, centre, None).omega, points)
-    first = p1.solve(state, omega0, points, centre, None)
-    assert torch.equal(first.stiff, pen > p1.rescue_tol) and int(first.stiff.sum()) >= 2
-    # all rows flagged: the first solve is the stiff one; the rescue (plain weights) flags nothing
-    stiff = Player1(p1.hand, replace(p1.settings, constraint_scale=p1.rescue_scale),
-                    escape_points=p1.escape_points, escape_margin=p1.escape_margin, surface_points=p1.surface_points)
-    flagged = torch.ones(6, dtype=torch.bool)
-    a = p1.solve(state, omega0, points, centre, None, stiff=flagged)
-    b = stiff.solve(state, omega0, points, centre, None)
-    pen_b = stiff.penetration(state, b.omega, points)
-    fine = pen_b <= p1.rescue_tol
-    assert bool(fine.any()) and torch.equal(a.omega[fine], b.omega[fine])
-    assert not bool(a.stiff.any())
-    with pytest.raises(ValueError, match="stiff must be a bool tensor of shape"):
-        p1.solve(state, omega0, points, centre, None, stiff=torch.ones(5, dtype=torch.bool))
-    # the game hands round 1's flags to round 2
-    seen = []
-    orig = players.Player1.solve
-
-    def spy(self, *args, **kw):
-        seen.append(kw.get("stiff"))
-        res = orig(self, *args, **kw)
-        seen.append(res.stiff.clone())
-        return res
-
-    monkeypatch.setattr(players.Player1, "solve", spy)
-    res = s.solve(sphere, num_grasps=6, seed=1)
-    assert len(seen) == 4 and seen[0] is None and int(res.rounds.min()) == 2  # all 6 played round 2
-    assert bool(seen[1].any()) and torch.equal(seen[2], seen[1])
-
-
-def test_player1_stiff_start_is_a_continuation(cube):
-    """With nothing to block, Player 1 first solves with stiffer penalties, then with the
-    default ones from there; with an escape to block it solves as before."""
-    from dataclasses import replace
-
-    from g4g_torch.game.players import Player1
-
-    base = GraspSolver("barrett", GraspSolverCfg(method="player1", **SMALL))
-    p1 = base.player1
-    cont = Player1(p1.hand, p1.settings, escape_points=p1.escape_points, escape_margin=p1.escape_margin,
-                   surface_points=p1.surface_points, rescue_scale=p1.rescue_scale, stiff_start=10.0)
-    stiff = Player1(p1.hand, replace(p1.settings, constraint_scale=10.0), escape_points=p1.escape_points,
-                    escape_margin=p1.escape_margin, surface_points=p1.surface_points)
-    points, centre, state, omega0 = base.prepare(cube, 2, seed=0)
-    a = cont.solve(state, omega0, points, centre, None)
-    first = stiff.solve(state, omega0, points, centre, None)
-    b = p1.solve(state, first.omega, points, centre, None)
-    assert torch.equal(a.omega, b.omega) and a.fevals == first.fevals + b.fevals
-    assert not torch.equal(a.omega, p1.solve(state, omega0, points, centre, None).omega)
-    delta = torch.tensor([[0.0, 0.0, 0.0, 0.002, 0.0, 0.0]] * 2, dtype=points.dtype)
-    assert torch.equal(cont.solve(state, omega0, points, centre, delta).omega,
-                       p1.solve(state, omega0, points, centre, delta).omega)
-    with pytest.raises(ValueError, match="stiff_start"):
-        GraspSolver("barrett", GraspSolverCfg(p1_stiff_start=0.0))
-
-
-def test_escape_leading_gets_the_clouds_normals(cube, monkeypatch):
-    """With p1_escape_leading the game hands Player 1 the clouds' outward normals (the same draws
-    as without); the result is deterministic."""
-    from g4g_torch.game import players
-
-    s = GraspSolver("barrett", GraspSolverCfg(p1_escape_leading=True, **SMALL))
+def test_prepare_with_normals_gives_the_same_draws(cube):
+    """GraspSolver.prepare(with_normals=True) adds the clouds' outward normals to the same draws."""
+    s = GraspSolver("barrett", GraspSolverCfg(**SMALL))
     base = s.prepare(cube, 2, seed=3)
     points, centre, state, omega0, normals = s.prepare(cube, 2, seed=3, with_normals=True)
     for a, b in zip(base[:2] + base[3:], (points, centre, omega0)):
         assert torch.equal(a, b)
     _, _, face = cube.mesh.nearest.on_surface(points[0].numpy())
     assert torch.allclose(normals[0], torch.as_tensor(cube.mesh.face_normals[face], dtype=normals.dtype), atol=1e-6)
-    seen = []
-    orig = players.Player1.solve
-
-    def solve(self, *a, **k):
-        seen.append(k.get("normals"))
-        return orig(self, *a, **k)
-
-    monkeypatch.setattr(players.Player1, "solve", solve)
-    r1 = s.solve(cube, num_grasps=2, seed=3)
-    assert seen and all(n is not None and n.shape == points.shape for n in seen)
-    r2 = s.solve(cube, num_grasps=2, seed=3)
-    assert torch.equal(r1.joint_angles, r2.joint_angles) and r1.status == r2.status
-    with pytest.raises(ValueError, match="escape_leading needs escape_points"):
-        GraspSolver("barrett", GraspSolverCfg(p1_escape_leading=True, p1_escape_points=None))
 
 
-@pytest.mark.parametrize("key", ["p1_escape_leading", "stall_on_norm", "p1_warm_start", "tune_malloc"])
+@pytest.mark.parametrize("key", ["tune_malloc"])
 def test_solver_switches_must_be_booleans(key):
     """'False' as a string is truthy: a switch given as anything but a bool is an error naming it."""
     for bad in ("False", "true", 0, None):

@@ -202,13 +202,8 @@ def test_player1_escape_term_semantics(barrett):
     assert float(p1.escape_violation(ps, pts, centre, away)) > 0.0
     # zero twist: nothing to block
     assert float(p1.escape_violation(ps, pts, centre, torch.zeros(1, 6, dtype=DT))) == 0.0
-    # with contact_tol c = 2 mm the point is a near-contact: moving it 0.5 mm closer blocks the
-    # escape without penetration; moving it away does not (the paper's c = 0 blocks neither)
-    closer = toward / 4
-    assert float(p1.escape_violation(ps, pts, centre, closer)) > 0.0
-    p1c = Player1(barrett, contact_tol=2e-3)
-    assert float(p1c.escape_violation(ps, pts, centre, closer)) == 0.0
-    assert float(p1c.escape_violation(ps, pts, centre, away)) > 0.0
+    # moving it 0.5 mm closer leaves it outside: a near-contact does not block (the paper's phi)
+    assert float(p1.escape_violation(ps, pts, centre, toward / 4)) > 0.0
 
 
 def test_player1_nominal_constraint_is_per_pair(barrett):
@@ -263,7 +258,6 @@ def test_certificate_free_object_escapes_fully_and_penetration_is_stuck(barrett)
 @pytest.mark.parametrize("select,reduce", [
     (E.select_penetrating, lambda v: torch.relu(-v).sum(1)),
     (E.select_min, lambda v: v.amin(1)),
-    (E.select_smooth_min(1e-3), lambda v: -1e-3 * torch.logsumexp(-v / 1e-3, 1)),
 ])
 def test_psi_active_equals_psi_in_value_and_gradient(select, reduce):
     g = torch.Generator().manual_seed(0)
@@ -272,15 +266,14 @@ def test_psi_active_equals_psi_in_value_and_gradient(select, reduce):
     f = (torch.randn(B, L, 2, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
     pts = (torch.randn(B, N, 3, generator=g, dtype=DT) * 0.03).requires_grad_()
     sr, er = torch.rand(K, generator=g, dtype=DT) * 0.02, torch.rand(L, generator=g, dtype=DT) * 0.01
-    for push in (0.0, 1.0):  # the pushed link clearance too (relu(-psi) and negative mins agree)
-        a = reduce(E.psi(c, sr, f, er, pts, push))
-        b = reduce(E.psi_active(c, sr, f, er, pts, select, axis_push=push))
-        assert float(a.detach().abs().max()) > 0  # something penetrates: the test is not vacuous
-        ga = torch.autograd.grad(a.sum(), (c, f, pts))
-        gb = torch.autograd.grad(b.sum(), (c, f, pts))
-        assert torch.allclose(a, b, atol=1e-12)
-        for x, y in zip(ga, gb):
-            assert torch.allclose(x, y, atol=1e-10)
+    a = reduce(E.psi(c, sr, f, er, pts))
+    b = reduce(E.psi_active(c, sr, f, er, pts, select))
+    assert float(a.detach().abs().max()) > 0  # something penetrates: the test is not vacuous
+    ga = torch.autograd.grad(a.sum(), (c, f, pts))
+    gb = torch.autograd.grad(b.sum(), (c, f, pts))
+    assert torch.allclose(a, b, atol=1e-12)
+    for x, y in zip(ga, gb):
+        assert torch.allclose(x, y, atol=1e-10)
 
 
 def test_J_active_equals_J():
@@ -294,16 +287,13 @@ def test_J_active_equals_J():
     assert torch.allclose(torch.autograd.grad(a.sum(), c)[0], torch.autograd.grad(b.sum(), c)[0], atol=1e-12)
 
 
-@pytest.mark.parametrize("escape_min,axis_push,contact_tol", [("hard", 0.0, 0.0), ("smooth", 0.0, 0.0),
-                                                               ("hard", 1.0, 0.0), ("hard", 0.0, 3e-3),
-                                                               ("smooth", 0.0, 3e-3)])
-def test_player1_sparse_terms_equal_dense(barrett, escape_min, axis_push, contact_tol):
+def test_player1_sparse_terms_equal_dense(barrett):
     """The sparse evaluation (graphs over penetrating pairs, escape min over the points that can
     hold it) gives Player 1 the same terms and gradient as the dense one."""
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", escape_min=escape_min, p1_axis_push=axis_push, contact_tol=contact_tol))
+    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64"))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(2)
@@ -386,29 +376,14 @@ def test_player2_sparse_equals_dense():
     assert torch.allclose(res[0].delta, res[1].delta, atol=1e-9)
 
 
-def test_player2_candidates_are_sorted_feasible_escapes():
-    ps = cage(open_face=(0, 1.0))
-    res, pts = attack(ps, starts=8)
-    cand = res.candidates[0]
-    assert cand.shape == (8, 6)
-    eps = torch.tensor(EPS, dtype=DT)
-    score = ((cand / eps) ** 2).sum(1)
-    assert torch.all(score[:-1] >= score[1:] - 1e-12)
-    assert torch.allclose(cand[0], res.delta[0])
-    for d in cand[score > 0]:  # each non-zero candidate is collision-free
-        moved = move_object(pts, torch.zeros(1, 3, dtype=DT), d[None])
-        assert float(E.phi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)) >= -1e-5
-
-
-@pytest.mark.parametrize("contact_tol,escape_min", [(0.0, "hard"), (3e-3, "hard"), (0.0, "smooth")])
-def test_restricted_escape_min_is_conservative(barrett, contact_tol, escape_min):
+def test_restricted_escape_min_is_conservative(barrett):
     """Player 1's inner solves take each escape's min over the closest points only: that min is
     never below the exact one (an escape it counts as blocked is blocked), and with k = N it is
     the exact one."""
     from g4g_torch.objects import ObjectModel
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", contact_tol=contact_tol, escape_min=escape_min))
+    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64"))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(3)
@@ -427,7 +402,7 @@ def test_restricted_escape_min_is_conservative(barrett, contact_tol, escape_min)
     assert moved.shape == (B, 3, points.shape[1], 3) and has.shape == (B, 3)
     w = omega.clone().requires_grad_(True)
     ps_w = barrett(*state.pose(w))
-    g_at = torch.autograd.grad(p1.escape_violation_at(ps_w, points, moved, has).sum(), w)[0]
+    g_at = torch.autograd.grad(p1.escape_violation_at(ps_w, moved, has).sum(), w)[0]
     g_exact = torch.autograd.grad(p1.escape_violation(barrett(*state.pose(w)), points, centre, delta).sum(), w)[0]
     assert float(exact.max()) > 0 and float(g_exact.abs().max()) > 0  # some escape is open
     assert torch.allclose(g_at, g_exact, atol=1e-12)
@@ -495,64 +470,3 @@ def test_player1_escape_margin_asks_for_penetration_beyond_player2s_tolerance(ba
     assert float(p1.escape_violation(ps, pts, centre, toward)) == 0.0
     p1.escape_margin = 1e-4
     assert abs(float(p1.escape_violation(ps, pts, centre, toward)) - 5e-5) < 1e-9
-
-
-def test_player2_confirms_a_firm_grasp_claim_with_more_starts():
-    """A single start that ends in collision claims 'no escape' on a grasp with an open face (under
-    contact_tol, delta = 0 is then the answer); the confirmation attack finds the way out, and
-    leaves a true claim (the closed cage) standing."""
-    loose_open = cage(open_face=(0, 1.0), gap=1e-3)
-    pts = cube_grid()[None]
-    zero = torch.zeros(1, 3, dtype=DT)
-    weak = Player2(EPS, ALSettings(max_outer=1, inner_iters=1), starts=1, contact_tol=2e-3)
-    claim = weak.solve(None, loose_open, pts, zero)
-    assert bool(claim.feasible[0]) and float(claim.norm[0]) < 1e-3  # the weak attack found nothing
-    Player2(EPS, starts=1, contact_tol=2e-3, confirm_starts=16)._confirm(loose_open, pts, zero, claim)
-    assert float(claim.norm[0]) > 4e-3 and float(claim.delta[0][3]) > 1e-3
-    held = Player2(EPS, starts=16, contact_tol=2e-3, confirm_starts=16).solve(None, cage(gap=1e-3), pts, zero)
-    assert bool(held.feasible[0]) and float(held.norm[0]) < 1e-3
-
-
-def cube_normals(points):
-    """Outward normals of cube_grid points: the axis of their largest coordinate (edges pick one)."""
-    a = points.abs().argmax(-1)
-    n = torch.zeros_like(points)
-    n.scatter_(-1, a.unsqueeze(-1), points.gather(-1, a.unsqueeze(-1)).sign())
-    return n
-
-
-def test_escape_leading_candidates_come_from_the_leading_side(barrett):
-    """With escape_leading the inner solves' candidate points of an escape are those it moves
-    outward by at least the margin: for a cube lifted off a palm sphere, the top face, not the
-    bottom face next to the palm that the plain min picks; the restricted min stays conservative."""
-    pts = cube_grid()[None]
-    nrm = cube_normals(pts)
-    palm = torch.tensor([[[0.0, 0.0, -(H + R)]]], dtype=DT)  # touching the bottom face
-    finger = torch.tensor([[[H + R + 0.01, 0.0, H]]], dtype=DT)  # 1 cm off the side, at the top edge
-    c = torch.cat([palm, finger], 1)
-    ps = PointSet(spheres=c, sphere_radii=torch.full((2,), R, dtype=DT), foci=torch.zeros(1, 0, 2, 3, dtype=DT),
-                  ellipsoid_radii=torch.zeros(0, dtype=DT), contacts=c[:, :1], contact_radii=torch.ones(1, dtype=DT))
-    centre = torch.zeros(1, 3, dtype=DT)
-    lift = torch.tensor([[0.0, 0, 0, 0, 0, 0.005]], dtype=DT)
-    plain = Player1(barrett, escape_margin=1e-4)
-    lead = Player1(barrett, escape_margin=1e-4, escape_leading=True)
-    k = 8
-    moved = move_object(pts, centre, lift)
-    outward = ((moved - pts) * nrm).sum(-1)[0]  # (N,)
-    c_plain = plain.escape_candidates(ps, pts, centre, lift, k, nrm)[0, 0]
-    c_lead = lead.escape_candidates(ps, pts, centre, lift, k, nrm)[0, 0]
-    assert torch.all(outward[c_plain] < 1e-4)  # the plain min's candidates: the bottom face, at the palm
-    assert torch.all(outward[c_lead] >= 1e-4)  # leading: the top face
-    assert torch.all(pts[0, c_lead, 2] == H)
-    exact = plain.escape_violation(ps, pts, centre, lift)
-    v_lead = lead.escape_violation_restricted(ps, pts, centre, lift, c_lead.view(1, 1, k))
-    v_plain = plain.escape_violation_restricted(ps, pts, centre, lift, c_plain.view(1, 1, k))
-    assert float(v_lead) > float(v_plain) >= float(exact) > 0  # conservative; points at the finger
-    # without normals, or with zero normals (interior points only), the candidates are the plain ones
-    assert torch.equal(lead.escape_candidates(ps, pts, centre, lift, k), c_plain.view(1, 1, k))
-    assert torch.equal(lead.escape_candidates(ps, pts, centre, lift, k, torch.zeros_like(nrm)), c_plain.view(1, 1, k))
-
-
-def test_escape_leading_needs_candidate_points(barrett):
-    with pytest.raises(ValueError, match="escape_leading needs escape_points"):
-        Player1(barrett, escape_points=None, escape_leading=True)

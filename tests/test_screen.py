@@ -172,18 +172,20 @@ def _lrho_and_grad(fn, w, idx):
 
 
 @pytest.mark.parametrize("player,contact_tol,escape", [(2, 0.0, False), (2, 3e-3, False), (1, 0.0, False),
-                                                     (1, 0.0, True), (1, 3e-3, True)])
+                                                     (1, 0.0, True)])
 def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player, contact_tol, escape):
     # each player's inner stand-in (cached screening, sparse pairs, the escape's arg-min pair)
     # against its dense terms at the states of a random walk with jumps: the same L_rho and
     # gradient at every step. (Player 1's escape is unrestricted here: restricted to candidate
-    # points it is conservative, not equal, tested in test_players.)
+    # points it is conservative, not equal, tested in test_players. Player 2's contact tolerance
+    # is the certificate's.)
     import g4g_torch.game.players as P
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", num_points=128, W1=2, contact_tol=contact_tol,
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", num_points=128, W1=2,
                                               p1_escape_points=None))
+    s.player2.contact_tol = contact_tol
     obj = load_object("mug")
     r = s.solve(obj, num_grasps=3, seed=1)
     points, centre, state, omega0 = s.prepare(obj, 3, 1)

@@ -2,7 +2,7 @@
 """How often does Player 1 fail to block Player 2's escape, and why? Plays one batch of games and
 checks every Player-1 answer to a nonzero escape at its end (exact terms, all points).
 
-    python tools/p1_block_failures.py --robot shadow --object mug --num 16 [--solver p1_escape_leading=True]
+    python tools/p1_block_failures.py --robot shadow --object mug --num 16 [--solver p1_escape_margin=0]
 
 Per answer: the block failed (escape violation above C_tol), the hand penetrates the nominal object
 (by more than 0.1 mm), and the escape's arg-min primitive is itself inside the nominal object at its

@@ -72,12 +72,12 @@ def main(argv=None) -> int:
     ends = {"first": [], "rescue": []}  # per sample-solve of Player 1: (outer steps, ended inside)
     p1_solve = players.Player1._solve
 
-    def tagged_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k):
+    def tagged_solve(self, state, omega0, points, centre, delta, settings, *a, **k):
         rescue = main_done[0]
         t0 = time.perf_counter()
         res = None
         try:
-            res = p1_solve(self, state, omega0, points, centre, delta, warm, settings, *a, **k)
+            res = p1_solve(self, state, omega0, points, centre, delta, settings, *a, **k)
             return res
         finally:
             main_done[0] = main_done[0] or settings is self.settings

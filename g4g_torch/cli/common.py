@@ -46,8 +46,6 @@ def solver_cfg(args):
         kw["p1_memory"] = args.memory
     if getattr(args, "rounds", None):
         kw["T"] = args.rounds
-    if getattr(args, "interior_points", None):
-        kw["interior_points"] = args.interior_points
     return make(parse_options(getattr(args, "solver", None), "--solver"), "--solver", **kw)
 
 
@@ -66,11 +64,9 @@ def add_solver_args(p):
     p.add_argument("--p2-starts", type=int, default=None, help="Player 2's start twists")
     p.add_argument("--memory", type=int, default=None, help="past escapes Player 1 blocks at once")
     p.add_argument("--rounds", type=int, default=None, help="IBR rounds T (default 10)")
-    p.add_argument("--interior-points", type=int, default=None,
-                   help="points inside the object per grasp, for the collision terms (default 0)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (default 1: the tensors are small, one thread is fastest)")
     p.add_argument("--solver", action="append", metavar="KEY=VALUE",
-                   help="any other GraspSolverCfg field, e.g. p1_warm_start=true (repeatable)")
+                   help="any other GraspSolverCfg field, e.g. p1_rescue_scale=null (repeatable)")
     p.add_argument("--json", action="store_true")

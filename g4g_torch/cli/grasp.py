@@ -20,7 +20,7 @@ def cmd_grasp(args) -> int:
     threads = set_threads(args.threads)
     if args.num < 1:
         raise ValueError(f"--num must be >= 1, got {args.num}")
-    if args.certify_contact_tol is not None and not args.certify_contact_tol >= 0:
+    if not args.certify_contact_tol >= 0:
         raise ValueError(f"--certify-contact-tol must be >= 0 (m), got {args.certify_contact_tol}")
     obj = load_object(args.object, scale=args.scale, allow_large=args.allow_large)  # before any solve
     cfg = solver_cfg(args)
@@ -35,7 +35,7 @@ def cmd_grasp(args) -> int:
     if logger_cb is not None:
         logger_cb.close()
     escape = escape_n = None
-    cert_tol = cfg.contact_tol if args.certify_contact_tol is None else args.certify_contact_tol
+    cert_tol = args.certify_contact_tol
     if args.certify_starts > 0:
         escape, escape_n = (e.numpy() for e in certify_escapes(solver.hand, res, starts=args.certify_starts,
                                                                contact_tol=cert_tol))
@@ -83,7 +83,7 @@ def register(subparsers):
     g.add_argument("--tensorboard", default=None, help="log the game to this TensorBoard folder")
     g.add_argument("--certify-starts", type=int, default=64,
                    help="start twists of the firm-grasp certificate (0: skip it)")
-    g.add_argument("--certify-contact-tol", type=float, default=None, metavar="M",
-                   help="the certificate's contact tolerance in m (default: the solver's contact_tol, "
-                        "0 unless set): contacts within it of the object block escapes")
+    g.add_argument("--certify-contact-tol", type=float, default=0.0, metavar="M",
+                   help="the certificate's contact tolerance in m (default 0: the paper's touching "
+                        "contacts): contacts within it of the object block escapes")
     g.set_defaults(func=cmd_grasp)

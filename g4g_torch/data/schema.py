@@ -140,7 +140,7 @@ def grasp_arrays(result, hand, obj, cfg, *, version: str = "", source: str = "gr
     nan = np.full((B, 7 + M), np.nan)
     solver = asdict(cfg)
     solver.pop("threads", None)  # speed only: files of the same solve are the same whatever the threads
-    n_int = int(getattr(cfg, "interior_points", 0) or 0)
+    n_int = 0  # the solver draws surface points only; older files may hold interior ones (draw_clouds)
     draw, first = _points_draw(result, obj, n_int, grasp_start)
     store_points = bool(store_points) or draw == "stored"  # clouds no draw reproduces are kept
     a = {

@@ -52,7 +52,6 @@ __all__ = [
     "psi_pairs",
     "select_penetrating",
     "select_min",
-    "select_smooth_min",
     "J_active",
     "phi",
     "penetration",
@@ -152,35 +151,13 @@ def ellipsoid_semi_major(foci: Tensor, radii: TensorLike) -> Tensor:
     return torch.sqrt(b * b + half_focal * half_focal)
 
 
-def axis_push_factor(foci: Tensor, radii: Tensor, points: Tensor, push: float) -> Tensor:
-    """``1 + push * relu(b - d_seg) / b``: 1 outside the capsule of radius ``b`` around the
-    focal segment, up to ``1 + push`` on it (``d_seg``: distance from p to the segment f0 f1).
-
-    Multiplying the link clearance by it keeps its sign, hence its zero set (the ellipsoid's
-    surface) and every constraint, but removes the clearance's stationary point: ``|p - f0| +
-    |p - f1|`` is smallest, with a vanishing gradient, on the focal segment, so a point that has
-    fallen onto a link's axis is not pushed out by ``relu(-psi)``; the factor's gradient is.
-
-    Args: foci (..., 2, 3), radii (...), points (..., 3), broadcast together.
-    Returns: (...).
-    """
-    f0, f1 = foci[..., 0, :], foci[..., 1, :]
-    axis = f1 - f0
-    t = ((points - f0) * axis).sum(-1) / (axis * axis).sum(-1).clamp_min(torch.finfo(axis.dtype).tiny)
-    closest = f0 + t.clamp(0.0, 1.0).unsqueeze(-1) * axis
-    d_seg = safe_norm(points - closest)
-    return 1.0 + push * torch.relu(radii - d_seg) / radii
-
-
-def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor, axis_push: float = 0.0) -> Tensor:
+def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor) -> Tensor:
     """Link clearance ``|p - f0| + |p - f1| - 2A`` (Eq. link_coll_avoid, r_{k1,k2} = 2A).
 
     Args:
         foci: (B, L, 2, 3) foci of each link ellipsoid.
         radii: (L,) or (B, L) semi-minor axes ``b``.
         points: (B, N, 3) object points (or (N, 3), shared).
-        axis_push: with ``> 0``, the clearance times :func:`axis_push_factor` (the same sign
-            and zero set; a gradient that pushes points off the focal segment). 0: the paper's.
 
     Returns:
         (B, L, N); negative where ``p_n`` is inside ellipsoid l. The value is in
@@ -189,12 +166,7 @@ def psi_ellipsoid(foci: Tensor, radii: TensorLike, points: Tensor, axis_push: fl
     points = _batched_points(points, foci.shape[0])
     d0 = _distances(foci[:, :, 0], points)
     d1 = _distances(foci[:, :, 1], points)
-    out = d0 + d1 - 2.0 * ellipsoid_semi_major(foci, radii)[..., None]
-    if axis_push > 0:
-        b = _like(radii, foci)
-        b = b.expand(foci.shape[0], foci.shape[1]) if b.dim() == 1 else b
-        out = out * axis_push_factor(foci.unsqueeze(2), b.unsqueeze(-1), points.unsqueeze(1), axis_push)
-    return out
+    return d0 + d1 - 2.0 * ellipsoid_semi_major(foci, radii)[..., None]
 
 
 def psi(
@@ -203,7 +175,6 @@ def psi(
     foci: Optional[Tensor],
     ellipsoid_radii: TensorLike,
     points: Tensor,
-    axis_push: float = 0.0,
     semi_major: Optional[Tensor] = None,
 ) -> Tensor:
     """All robot-object clearances, spheres first (Eqs. joint/link_coll_avoid).
@@ -214,7 +185,6 @@ def psi(
         foci: (B, L, 2, 3) ellipsoid foci; L may be 0, or None for no ellipsoids.
         ellipsoid_radii: (L,) or (B, L) semi-minor axes.
         points: (B, N, 3) object points.
-        axis_push: see :func:`psi_ellipsoid` (0: the paper's clearances).
         semi_major: (B, L) :func:`ellipsoid_semi_major` of ``foci`` when the caller has it.
 
     Returns:
@@ -222,7 +192,7 @@ def psi(
         ``psi_ellipsoid`` flattened (l major, n minor).
     """
     K = 0 if centres is None else centres.shape[1]
-    if K and foci is not None and foci.shape[1] and axis_push <= 0:
+    if K and foci is not None and foci.shape[1]:
         # one matmul-form distance for the centres and both foci: the same values, a third of
         # the calls
         B, L = foci.shape[:2]
@@ -236,7 +206,7 @@ def psi(
     if centres is not None:
         parts.append(psi_sphere(centres, sphere_radii, points).flatten(1))
     if foci is not None:
-        parts.append(psi_ellipsoid(foci, ellipsoid_radii, points, axis_push).flatten(1))
+        parts.append(psi_ellipsoid(foci, ellipsoid_radii, points).flatten(1))
     return torch.cat(parts, 1)
 
 
@@ -343,7 +313,7 @@ def _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p: Tensor, b: 
 
 
 def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Optional[Tensor], b: Tensor, j: Tensor,
-            n: Optional[Tensor], axis_push: float = 0.0, pair_points: Optional[Tensor] = None) -> Tensor:
+            n: Optional[Tensor], pair_points: Optional[Tensor] = None) -> Tensor:
     """psi of selected pairs: sample b, primitive j (spheres first, then ellipsoids), point n.
 
     Each pair is evaluated on its own (exact norms, no matmul form), so the autograd graph
@@ -353,43 +323,22 @@ def _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points: Optional[Tenso
     Returns:
         (S,) for index tensors b, j, n of shape (S,).
     """
-    K = 0 if centres is None else centres.shape[1]
     if pair_points is None:
         N = points.shape[-2]
         p = points.reshape(-1, 3).index_select(0, b * N + n) if points.is_contiguous() else points[b, n]
     else:
         p = pair_points  # (S, 3)
-    if axis_push <= 0 and b.numel():
-        return _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p, b, j)
-    out = p.new_zeros(b.shape[0])
-    is_s = j < K
-    if K and bool(is_s.any()):
-        bs, ks = b[is_s], j[is_s]
-        r = _like(sphere_radii, centres)
-        r = r[bs, ks] if r.dim() == 2 else r[ks]
-        out = out.index_put((is_s.nonzero().flatten(),), safe_norm(p[is_s] - centres[bs, ks]) - r)
-    is_e = ~is_s
-    if foci is not None and bool(is_e.any()):
-        be, le = b[is_e], j[is_e] - K
-        A = ellipsoid_semi_major(foci, ellipsoid_radii)[be, le]  # (B, L) -> (S_e,)
-        f = foci[be, le]  # (S_e, 2, 3)
-        pe = p[is_e]
-        val = safe_norm(pe - f[:, 0]) + safe_norm(pe - f[:, 1]) - 2.0 * A
-        if axis_push > 0:
-            rb = _like(ellipsoid_radii, foci)
-            rb = rb[be, le] if rb.dim() == 2 else rb[le]
-            val = val * axis_push_factor(f, rb, pe, axis_push)
-        out = out.index_put((is_e.nonzero().flatten(),), val)
-    return out
+    if b.numel() == 0:
+        return p.new_zeros(0)
+    return _psi_at_unified(centres, sphere_radii, foci, ellipsoid_radii, p, b, j)
 
 
-def psi_pairs(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Tensor, p: Tensor,
-              axis_push: float = 0.0) -> Tensor:
+def psi_pairs(centres, sphere_radii, foci, ellipsoid_radii, points: Tensor, b: Tensor, p: Tensor) -> Tensor:
     """:func:`_psi_at` for pairs given as sample b (S,) and column p (S,) in the layout of
     :func:`psi` (primitive ``p // N``, point ``p % N``), with a graph: (S,)."""
     N = points.shape[-2]
     return _psi_at(centres, sphere_radii, foci, ellipsoid_radii, points, b, torch.div(p, N, rounding_mode="floor"),
-                   p % N, axis_push)
+                   p % N)
 
 
 def select_penetrating(values: Tensor) -> Tensor:
@@ -405,16 +354,6 @@ def select_min(values: Tensor) -> Tensor:
     return mask
 
 
-def select_smooth_min(tau: float, window: float = 40.0):
-    """Selector for the smooth min with temperature tau: the pairs within ``window * tau`` of
-    the min (the others weigh less than exp(-window) each)."""
-    def select(values: Tensor) -> Tensor:
-        if values.shape[-1] == 0:
-            return torch.zeros_like(values, dtype=torch.bool)
-        return values <= values.amin(-1, keepdim=True) + window * tau
-    return select
-
-
 def psi_active(
     centres: Optional[Tensor],
     sphere_radii: TensorLike,
@@ -423,7 +362,6 @@ def psi_active(
     points: Tensor,
     select,
     dense: Optional[Tensor] = None,
-    axis_push: float = 0.0,
 ) -> Tensor:
     """:func:`psi` with a gradient only where it can matter.
 
@@ -434,14 +372,12 @@ def psi_active(
     :func:`psi`, at the cost of one evaluation without a graph.
 
     Args: as in :func:`psi`, plus ``select``, and ``dense``: the values of :func:`psi` at these
-        inputs when the caller has them already (no graph needed). With ``axis_push``, the
-        selected pairs get the pushed clearance and the others keep the plain one (of the same
-        sign, so that ``relu(-psi)`` and the hard min of a negative psi agree with :func:`psi`).
+        inputs when the caller has them already (no graph needed).
 
     Returns:
         (B, K*N + L*N), laid out as :func:`psi`.
     """
-    b, p, vals, dense = psi_selected(centres, sphere_radii, foci, ellipsoid_radii, points, select, dense, axis_push)
+    b, p, vals, dense = psi_selected(centres, sphere_radii, foci, ellipsoid_radii, points, select, dense)
     if b.numel() == 0:
         return dense
     return dense.index_put((b, p), vals)
@@ -455,7 +391,6 @@ def psi_selected(
     points: Tensor,
     select,
     dense: Optional[Tensor] = None,
-    axis_push: float = 0.0,
 ):
     """The pairs that ``select`` picks, evaluated exactly with autograd (the sparse form of
     :func:`psi_active`).
@@ -477,7 +412,7 @@ def psi_selected(
     b, p = mask.nonzero(as_tuple=True)
     if b.numel() == 0:
         return b, p, dense.new_zeros(0), dense
-    return b, p, psi_pairs(centres, sphere_radii, foci, ellipsoid_radii, points, b, p, axis_push), dense
+    return b, p, psi_pairs(centres, sphere_radii, foci, ellipsoid_radii, points, b, p), dense
 
 
 def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:
@@ -499,19 +434,14 @@ def J_active(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Ten
     return 0.5 * (jk * jk).sum(-1)
 
 
-def _min_pairs(values: Tensor, smooth: Optional[float]) -> Tensor:
-    """(B, M) -> (B,): hard min, or smooth min ``-tau logsumexp(-x / tau)``.
+def _min_pairs(values: Tensor) -> Tensor:
+    """(B, M) -> (B,): the min over pairs.
 
     With M = 0 returns ``NO_PAIRS_VALUE`` (still attached to the autograd graph).
-    The smooth min is a lower bound of the hard min, tighter than ``tau * log M``.
     """
     if values.shape[-1] == 0:
         return values.sum(-1) + NO_PAIRS_VALUE
-    if smooth is None:
-        return values.amin(-1)
-    if smooth <= 0:
-        raise ValueError(f"smooth must be > 0 or None, got {smooth}")
-    return -smooth * torch.logsumexp(-values / smooth, dim=-1)
+    return values.amin(-1)
 
 
 def phi(
@@ -520,19 +450,16 @@ def phi(
     foci: Optional[Tensor],
     ellipsoid_radii: TensorLike,
     points: Tensor,
-    smooth: Optional[float] = None,
 ) -> Tensor:
     """Collision indicator ``phi = min psi`` (Eq. collision-indicator); ``>= 0`` is free.
 
     Args:
         centres, sphere_radii, foci, ellipsoid_radii, points: as in :func:`psi`.
-        smooth: None for the hard min, or ``tau > 0`` for the smooth min
-            ``-tau * logsumexp(-psi / tau)`` (<= hard min, equal as tau -> 0).
 
     Returns:
         (B,). ``NO_PAIRS_VALUE`` when K*N + L*N = 0.
     """
-    return _min_pairs(psi(centres, sphere_radii, foci, ellipsoid_radii, points), smooth)
+    return _min_pairs(psi(centres, sphere_radii, foci, ellipsoid_radii, points))
 
 
 def penetration(
@@ -713,14 +640,12 @@ def phi_self(
     ellipsoid_radii: TensorLike,
     sphere_pairs: Optional[Tensor],
     ellipsoid_sphere_pairs: Optional[Tensor],
-    smooth: Optional[float] = None,
 ) -> Tensor:
     """Self-collision indicator ``phi_self = min psi_self`` (Eq. self-collision-indicator).
 
     Args:
         centres, sphere_radii, foci, ellipsoid_radii, sphere_pairs,
         ellipsoid_sphere_pairs: as in :func:`phi_self_pairs`.
-        smooth: None for the hard min, ``tau > 0`` for the smooth min.
 
     Returns:
         (B,); ``>= 0`` means no self-collision. When there are no pairs at all it is
@@ -729,7 +654,7 @@ def phi_self(
     values = phi_self_pairs(
         centres, sphere_radii, foci, ellipsoid_radii, sphere_pairs, ellipsoid_sphere_pairs
     )
-    return _min_pairs(values, smooth)
+    return _min_pairs(values)
 
 
 def J_k(contacts: Tensor, contact_radii: TensorLike, points: Tensor) -> Tensor:

@@ -8,7 +8,7 @@ Round t: Player 1 answers delta^{t-1}, then Player 2 attacks x_R^t. Per sample t
 * ``stalled``: no progress, |delta^t - delta^{t-1}| < eps' (the twist itself stopped changing).
   The paper tests the change of the norm; that stops every game whose escape jumps between
   corners of the eps box (equal norms, new directions), which is when the game is still being
-  played. ``stall_on_norm=True`` restores the paper's test;
+  played (docs/departures.md);
 * ``max_rounds``: T rounds played;
 * ``infeasible``: Player 2 found no collision-free start at all: Player 1's grasp penetrates the
   object, so delta = 0 says nothing about firmness (it is not counted as converged).
@@ -35,16 +35,10 @@ __all__ = ["IBRSettings", "IBROutcome", "ibr", "STATUS_NAMES"]
 class IBRSettings:
     T: int = 10  #: maximum rounds
     eps: float = 1e-3  #: firm-grasp threshold on |delta|
-    eps_prime: float = 1e-5  #: no-progress threshold on the change of |delta|
+    eps_prime: float = 1e-5  #: no-progress threshold on the change of delta
     cycle_cos: float = 0.9  #: cos(delta^t, delta^{t-2}) above this ...
     cycle_anti_cos: float = 0.0  #: ... and cos(delta^t, delta^{t-1}) below this: a cycle
-    stall_on_norm: bool = False  #: the paper's no-progress test on | |delta^t| - |delta^{t-1}| |
     memory: int = 1  #: Player 1 blocks the escapes of this many past rounds at once (the paper: 1)
-    block_candidates: int = 1  #: escapes per round Player 1 blocks: Player 2's best start only
-    #: (the paper: 1), or up to this many of its starts' distinct collision-free end twists
-    warm_start: bool = False  #: Player 1 starts each round from its last multipliers of the
-    #: nominal and self pairs and its last penalties (the paper: mu_0 = 0, rho_0 every solve)
-    warm_rho_divisor: float = 1.0  #: ... with those penalties divided by this (at least rho_0)
 
 
 @dataclass
@@ -64,7 +58,7 @@ def _cos(a: Tensor, b: Tensor) -> Tensor:
 
 def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
         settings: IBRSettings = IBRSettings(), on_round: Optional[Callable[[int, Dict], None]] = None,
-        nominal_tol: float = 1e-4, normals: Optional[Tensor] = None) -> IBROutcome:
+        nominal_tol: float = 1e-4) -> IBROutcome:
     """Play the game for a batch.
 
     Args:
@@ -74,16 +68,13 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         points: (B, N, 3) object points; centre: (B, 3) object centre.
         on_round: called with (t, stats) after each round (e.g. a TensorBoard logger).
         nominal_tol: penetration (m) below which a Player-1 iterate counts as free of it.
-        normals: (B, N, 3) the points' outward normals (zeros for interior points), for Player 1's
-            ``escape_leading``; None: not used.
     """
     B = omega0.shape[0]
     dev, dt = omega0.device, omega0.dtype
     omega = omega0.detach().clone()
     delta = torch.zeros(B, 6, dtype=dt, device=dev)
     delta_2 = torch.zeros(B, 6, dtype=dt, device=dev)  # delta^{t-2}
-    C = max(1, settings.block_candidates)
-    memory = torch.zeros(B, max(1, settings.memory) * C, 6, dtype=dt, device=dev)  # last escapes, newest first
+    memory = torch.zeros(B, max(1, settings.memory), 6, dtype=dt, device=dev)  # last escapes, newest first
     status = torch.full((B,), RUNNING, dtype=torch.long, device=dev)
     rounds = torch.zeros(B, dtype=torch.long, device=dev)
     best_omega = omega.clone()
@@ -92,32 +83,14 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
     best_round = torch.zeros(B, dtype=torch.long, device=dev)
     trace = torch.full((settings.T, B), float("nan"), dtype=dt, device=dev)
     log: List[Dict[str, object]] = []
-    p1_mu: Optional[Tensor] = None  # (B, P0) Player 1's multipliers of the nominal and self pairs
-    p1_rho: Optional[Tensor] = None  # (B,) and its penalties, for warm starts
-    p1_stiff = torch.zeros(B, dtype=torch.bool, device=dev)  # Player 1 had to rescue them last round
     for t in range(1, settings.T + 1):
         idx = torch.nonzero(status == RUNNING).flatten()
         if idx.numel() == 0:
             break
         t0 = time.perf_counter()
         sub = state.subset(idx)
-        blocked = memory[idx] if settings.memory > 1 or C > 1 else delta[idx]
-        kw = {}
-        if settings.warm_start and p1_mu is not None:
-            kw["warm"] = (p1_mu[idx], (p1_rho[idx] / settings.warm_rho_divisor).clamp_min(p1.settings.rho0))
-        if normals is not None:
-            kw["normals"] = normals[idx]
-        if getattr(p1, "rescue_predict", False) and t > 1:
-            kw["stiff"] = p1_stiff[idx]
-        r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked, **kw)
-        if getattr(r1, "stiff", None) is not None:
-            p1_stiff[idx] = r1.stiff
-        if settings.warm_start and getattr(r1, "mu", None) is not None:
-            if p1_mu is None:
-                p1_mu = torch.zeros(B, p1.num_fixed_constraints(points.shape[1]), dtype=dt, device=dev)
-                p1_rho = torch.ones(B, dtype=dt, device=dev)
-            p1_mu[idx] = r1.mu[:, : p1_mu.shape[1]]
-            p1_rho[idx] = r1.rho
+        blocked = memory[idx] if settings.memory > 1 else delta[idx]
+        r1 = p1.solve(sub, omega[idx], points[idx], centre[idx], blocked)
         omega[idx] = r1.omega
         trans, rot, q = sub.pose(r1.omega)
         with torch.no_grad():
@@ -126,7 +99,6 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
         r2 = p2.solve(p1.hand, ps, points[idx], centre[idx])
         d_new = r2.delta
         n_new = d_new.norm(dim=1)
-        n_old = delta[idx].norm(dim=1)
         rounds[idx] = t
         trace[t - 1, idx] = n_new
         # best iterate: penetration-free first, then smallest escape
@@ -150,21 +122,14 @@ def ibr(p1: Player1, p2: Player2, state: RobotState, omega0: Tensor, points: Ten
             cyc = (~conv) & feasible & (_cos(d_new, delta_2[idx]) > settings.cycle_cos) & \
                   (_cos(d_new, delta[idx]) < settings.cycle_anti_cos)
             st[cyc & (st == RUNNING)] = Status.CYCLE
-        change = (n_new - n_old).abs() if settings.stall_on_norm else (d_new - delta[idx]).norm(dim=1)
-        stall = (~conv) & feasible & (change < settings.eps_prime)
+        stall = (~conv) & feasible & ((d_new - delta[idx]).norm(dim=1) < settings.eps_prime)
         st[stall & (st == RUNNING)] = Status.STALLED
         if t == settings.T:
             st[st == RUNNING] = Status.MAX_ROUNDS
         status[idx] = st
         delta_2[idx] = delta[idx]
         delta[idx] = d_new
-        if C > 1 and getattr(r2, "candidates", None) is not None:
-            new = r2.candidates[:, :C]
-            if new.shape[1] < C:
-                new = torch.cat([new, new.new_zeros(new.shape[0], C - new.shape[1], 6)], dim=1)
-        else:
-            new = torch.cat([d_new.unsqueeze(1), d_new.new_zeros(d_new.shape[0], C - 1, 6)], dim=1)
-        memory[idx] = torch.cat([new, memory[idx, :-C]], dim=1)
+        memory[idx] = torch.cat([d_new.unsqueeze(1), memory[idx, :-1]], dim=1)
         stats = {
             "round": t,
             "active": int(idx.numel()),

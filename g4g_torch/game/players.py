@@ -8,9 +8,7 @@ Constraint semantics (the paper leaves them implicit):
 * ``phi(x_R, I) >= 0`` and ``phi_self(x_R) >= 0`` hold for **every** pair: each psi >= 0 is its
   own constraint, ``g = relu(-psi)`` (one multiplier per pair).
 * Player 1's ``phi(x_R, exp(delta)) <= 0`` means that **at least one** primitive penetrates the
-  object moved by Player 2's delta: a min over pairs, ``g = relu(min psi)``. The min is hard by
-  default (``escape_min='hard'``) or a smooth min ``-tau logsumexp(-psi / tau)``.
-  When a sample's delta is 0 (round 1 of the game, and the Player1 baseline) this term is
+  object moved by Player 2's delta: a hard min over pairs, ``g = relu(min psi)``. When a sample's delta is 0 (round 1 of the game, and the Player1 baseline) this term is
   dropped: with delta = 0 it would contradict ``phi(x_R, I) >= 0`` except on the boundary.
 * Player 2's ``phi(x_R, exp(delta)) >= 0`` holds for every pair.
 * Player 1's rescue (``rescue_scale``, the solver's default 10, not in the paper): a sample that
@@ -102,18 +100,17 @@ def move_object(points: Tensor, centre: Tensor, delta: Tensor) -> Tensor:
     return (points - c) @ T[:, :3, :3].transpose(1, 2) + T[:, None, :3, 3] + c
 
 
-def _collision_violation(ps: PointSet, points: Tensor, sparse: bool = True, axis_push: float = 0.0,
+def _collision_violation(ps: PointSet, points: Tensor, sparse: bool = True,
                          dense: Optional[Tensor] = None) -> Tensor:
     """(B, (K+L)N) relu(-psi): one entry per primitive-point pair.
 
     ``sparse``: build the autograd graph for the penetrating pairs only (the same value and
-    gradient, see :func:`~g4g_torch.game.energies.psi_active`). ``axis_push``: see
-    :func:`~g4g_torch.game.energies.psi_ellipsoid`.
+    gradient, see :func:`~g4g_torch.game.energies.psi_active`).
     """
     if sparse:
         return torch.relu(-E.psi_active(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points,
-                                        E.select_penetrating, dense=dense, axis_push=axis_push))
-    return torch.relu(-E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points, axis_push))
+                                        E.select_penetrating, dense=dense))
+    return torch.relu(-E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points))
 
 
 def _self_violation(hand: HandModel, ps: PointSet) -> Tensor:
@@ -155,96 +152,36 @@ class Player1:
     Args:
         hand: the hand model.
         settings: AL settings (C_tol, W1, ...).
-        escape_min: 'hard' or 'smooth' min over pairs for ``phi(x_R, exp(delta)) <= 0``.
-        smooth_tau: temperature of the smooth min (m).
-        escape_fractions: block the escape at these fractions s of delta, ``phi(x_R,
-            exp(s delta)) <= 0`` for each s (the paper: s = 1 only). Blocking only the end point
-            of the escape leaves every shorter twist along it free; blocking it early on the
-            path asks for a primitive close to the surface in that direction.
-        sparse, escape_points, escape_margin, surface_points: see the attributes below.
-        contact_tol: c (m of clearance), as in :class:`Player2`: an escape is blocked when
-            some primitive's clearance to the moved object is below ``min(clr_k(I), c)`` (by the
-            margin), its clearance to the nominal object capped at c; 0: below 0, the paper's
-            ``phi(x_R, exp(delta)) <= 0``.
-        axis_push: the nominal link clearances' push off the focal segment (0: the paper's).
+        sparse, escape_points, escape_margin: see the attributes below.
         rescue_scale, rescue_tol: re-solve, from its start and with the violations weighed
             ``rescue_scale`` times more, a sample left penetrating by more than ``rescue_tol`` m
             (None: never, the paper).
-        stiff_start: a solve with nothing to block first runs with the violations weighed this
-            many times more, then continues with ``settings`` (None: never, the paper).
         screen_margin: see :attr:`screen_margin` (exact either way).
-        escape_leading: see :attr:`escape_leading` (needs ``escape_points``).
     """
 
-    def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), escape_min: str = "hard",
-                 smooth_tau: float = 1e-3, escape_fractions=(1.0,), sparse: bool = True,
+    def __init__(self, hand: HandModel, settings: ALSettings = ALSettings(), sparse: bool = True,
                  escape_points: Optional[int] = 32, escape_margin: float = 0.0,
-                 surface_points: Optional[int] = None, axis_push: float = 0.0,
                  rescue_scale: Optional[float] = None, rescue_tol: float = 1e-4,
-                 stiff_start: Optional[float] = None, contact_tol: float = 0.0,
-                 screen_margin: Optional[float] = 3e-3, escape_leading: bool = False,
-                 rescue_predict: bool = False):
-        if escape_min not in ("hard", "smooth"):
-            raise ValueError(f"escape_min must be 'hard' or 'smooth', got {escape_min!r}")
-        fr = tuple(float(f) for f in escape_fractions)
-        if not fr or any(not (0.0 < f <= 1.0) for f in fr):
-            raise ValueError(f"escape_fractions must be numbers in (0, 1], got {escape_fractions!r}")
+                 screen_margin: Optional[float] = 3e-3):
         self.hand, self.settings = hand, settings
         self._tables = {}  # (N, dtype, device) -> the pair columns' table (:meth:`_pair_table`)
-        self.escape_min, self.smooth_tau = escape_min, smooth_tau
-        self.escape_fractions = fr
         self.sparse = sparse  #: autograd graphs over the pairs that carry a gradient only (exact)
         self.escape_margin = float(escape_margin)  #: a block must penetrate the moved object by
         #: this much (m): phi(x_R, exp(delta)) <= -margin. Player 2 counts a twist as
         #: collision-free up to its tolerance phi_tol of penetration, and Player 1 stops within
         #: C_tol of its constraint, so with margin 0 a block can end inside that band and Player 2
         #: finds the same escape again (a stall)
-        if not axis_push >= 0:
-            raise ValueError(f"axis_push must be >= 0, got {axis_push!r}")
         if rescue_scale is not None and not rescue_scale > 0:
             raise ValueError(f"rescue_scale must be > 0 or None, got {rescue_scale!r}")
         self.rescue_scale = rescue_scale  #: samples that end penetrating the object by more than
         #: rescue_tol (m) are solved again from their start, with the violations weighed
         #: rescue_scale times more inside L_rho (kept if that penetrates less); None: never
         self.rescue_tol = float(rescue_tol)
-        self.rescue_predict = bool(rescue_predict)  #: :meth:`solve` flags the rows whose solve
-        #: with the plain weights ended inside the object (``ALResult.stiff``); the game solves
-        #: them in its next round with the rescue's weights at once, in the same solve as the other
-        #: rows (per-sample weights), and rescues them, if need be, with the plain weights. A row
-        #: solved stiff is not flagged, so the round after it starts plain again
-        if stiff_start is not None and not stiff_start > 0:
-            raise ValueError(f"stiff_start must be > 0 or None, got {stiff_start!r}")
-        self.stiff_start = stiff_start  #: a solve with nothing to block (the baseline, the game's
-        #: first round) first runs with the violations weighed this many times more, then with the
-        #: paper's weights from where that ended; None: the paper's schedule only
-        self.axis_push = float(axis_push)  #: the nominal constraints' link clearances carry
-        #: this push off the focal segment (same zero set; see energies.psi_ellipsoid); 0: the paper
-        self.surface_points = surface_points  #: J over the first this many object points (the
-        #: surface cloud; the rest are interior points); None: all
-        if not contact_tol >= 0:
-            raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
-        self.contact_tol = float(contact_tol)  #: c: an escape is blocked when some primitive's
-        #: clearance falls below min(clr_k(I), c) (Player 2's contact_tol); 0: below 0 (the paper)
         self.screen_margin = check_margin(screen_margin)  #: sparse inner solves find the penetrating pairs among
         #: those within this of penetrating at a cached state (exact, :class:`~g4g_torch.game.screen.PairScreen`);
         #: None: from all pairs at every evaluation
         self.escape_points = escape_points  #: inner solves: each escape's min over this many points
         #: (the closest to the hand at that escape, refreshed per outer step); None: all points
-        if escape_leading and not escape_points:
-            raise ValueError("escape_leading needs escape_points (the inner solves' candidate points)")
-        self.escape_leading = bool(escape_leading)  #: the inner solves' candidate points of an
-        #: escape are taken from its leading side only: the surface points that it moves outward,
-        #: along their normal, by at least the margin (all points in a sample where none is). A
-        #: primitive that blocks an escape at a trailing or sliding point must be inside the nominal
-        #: object there, so the plain min, whose arg-min is often such a point (ShadowHand's
-        #: thumb, when the object moves away from it), pulls the hand into the object: the solve
-        #: ends in a compromise that neither blocks the escape nor stays out of the object. The
-        #: restricted min is never below the true one, and the violations that the multipliers and
-        #: stop tests see stay exact. Needs the points' normals (``solve(normals=...)``); False: the
-        #: paper's min
-
-    def _surface(self, points: Tensor) -> Tensor:
-        return points if self.surface_points is None else points[:, : self.surface_points]
 
     def terms(self, state: RobotState, omega: Tensor, points: Tensor, centre: Tensor,
               delta: Optional[Tensor]):
@@ -252,252 +189,150 @@ class Player1:
 
         Returns:
             J (B,), and a dict of violations: nominal (B, (K+L)N), self (B, P_self),
-            escape (B, E*F).
+            escape (B, E) (with delta: one column per escape).
         """
         trans, rot, q = state.pose(omega)
         ps = self.hand(trans, rot, q)
         if not self.sparse:
-            f = E.J(ps.contacts, ps.contact_radii, self._surface(points))
-            groups = {"nominal": _collision_violation(ps, points, False, self.axis_push),
+            f = E.J(ps.contacts, ps.contact_radii, points)
+            groups = {"nominal": _collision_violation(ps, points, False),
                       "self": _self_violation(self.hand, ps)}
             if delta is not None:
                 groups["escape"] = self.escape_violation(ps, points, centre, delta)
             return f, groups
-        f = E.J_active(ps.contacts, ps.contact_radii, self._surface(points))
+        f = E.J_active(ps.contacts, ps.contact_radii, points)
         with torch.no_grad():
             dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
-        nominal = _collision_violation(ps, points, True, self.axis_push, dense)
+        nominal = _collision_violation(ps, points, True, dense)
         groups = {"nominal": nominal, "self": _self_violation(self.hand, ps)}
         if delta is not None:
             groups["escape"] = self.escape_violation(ps, points, centre, delta, dense)
         return f, groups
 
-    def floors(self, ps: PointSet, points: Tensor, dense: Optional[Tensor] = None) -> Optional[Tensor]:
-        """(B, K+L) each primitive's clearance floor ``min(clr_k(I), c)`` under contact_tol c,
-        with ``clr_k(I) = min_n psi_kn`` its clearance to the nominal object (with a graph);
-        None when c = 0 (the floors are 0, the paper's semantics).
-
-        ``dense``: the nominal psi (B, (K+L)N) without a graph, when the caller has it.
-        """
-        if self.contact_tol <= 0:
-            return None
-        B, N = points.shape[:2]
-        with torch.no_grad():
-            if dense is None:
-                dense = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii, points)
-            n = dense.reshape(B, -1, N).argmin(2)  # (B, K+L) each primitive's closest point
-        KL = n.shape[1]
-        if KL == 0:
-            return dense.new_zeros(B, 0)
-        b = torch.arange(B, device=points.device).repeat_interleave(KL)
-        j = torch.arange(KL, device=points.device).repeat(B)
-        clr = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points, b, j, n.flatten())
-        return clr.reshape(B, KL).clamp_max(self.contact_tol)
-
-    def _escape_psi(self, ps: PointSet, moved: Tensor, floor: Optional[Tensor]) -> Tensor:
-        """(B, (K+L)N') the pairs' clearances at the moved points less their primitive's floor
-        (:meth:`floors`): the escape is blocked where the min of this is negative."""
-        v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved)
-        if floor is None:
-            return v
-        B, N = moved.shape[:2]
-        return (v.reshape(B, -1, N) - floor.unsqueeze(-1)).flatten(1)
-
     def escape_violation(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
                          dense: Optional[Tensor] = None) -> Tensor:
-        """relu(phi(x_R, exp(s delta))): (B, E*F) for delta (B, 6) or several escapes (B, E, 6),
-        and the F escape fractions s.
-
-        With contact_tol c > 0, phi here is the min over pairs of the moved clearance less the
-        primitive's floor ``min(clr_k(I), c)`` (:meth:`floors`): the escape is blocked when some
-        primitive comes within c of the moved object, or closer than it is to the nominal one.
+        """relu(phi(x_R, exp(delta)) + margin): (B, E) for delta (B, 6) or several escapes (B, E, 6).
 
         Zero twists (no escape to block) give zero violation. With ``dense`` (B, P), the
         nominal psi without a graph, only the points that can hold the min at the moved pose are
         evaluated: a moved point is ``|dp_n|`` from its nominal place and every psi is
         2-Lipschitz in the point (1 for spheres, 2 for the focal sums), so its value lies in
-        ``m_n +- 2 |dp_n|``, with ``m_n`` the min over primitives of its nominal clearance less
-        the floor; only points whose lower bound is below the smallest upper bound (plus the
-        smooth min's window) can matter. The value and gradient are exact.
+        ``m_n +- 2 |dp_n|``, with ``m_n`` the min over primitives of its nominal clearance; only
+        points whose lower bound is below the smallest upper bound can matter. The value and
+        gradient are exact.
         """
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         B, n_esc = delta.shape[:2]
-        smooth = self.smooth_tau if self.escape_min == "smooth" else None
         N = points.shape[1]
-        floor = self.floors(ps, points, dense)
         if dense is not None:
             with torch.no_grad():
-                m = dense.reshape(B, -1, N)
-                if floor is not None:
-                    m = m - floor.detach().unsqueeze(-1)
-                m = m.amin(1)  # (B, N) each point's nominal value
+                m = dense.reshape(B, -1, N).amin(1)  # (B, N) each point's nominal value
         out = []
         for e in range(n_esc):
             d = delta[:, e]
             has = (d.abs().sum(1) > 0).to(points.dtype)
-            for frac in self.escape_fractions:
-                moved = move_object(points, centre, frac * d)
-                if dense is None:
-                    phi_d = E._min_pairs(self._escape_psi(ps, moved, floor), smooth)
-                else:
-                    with torch.no_grad():
-                        disp = 2.0 * (moved - points).norm(dim=-1)  # (B, N) Lipschitz 2 bounds both kinds
-                        thr = (m + disp).amin(1, keepdim=True) + (0.0 if smooth is None else 40.0 * smooth)
-                        near = m - disp <= thr  # (B, N) points that can hold the min
-                        sub = _gather_rows(near)
-                    if sub is not None:
-                        moved = torch.gather(moved, 1, sub.unsqueeze(-1).expand(-1, -1, 3))
-                    phi_d = E._min_pairs(self._escape_psi(ps, moved, floor), smooth)
-                out.append(torch.relu(phi_d + self.escape_margin) * has)
+            moved = move_object(points, centre, d)
+            if dense is not None:
+                with torch.no_grad():
+                    disp = 2.0 * (moved - points).norm(dim=-1)  # (B, N) Lipschitz 2 bounds both kinds
+                    near = m - disp <= (m + disp).amin(1, keepdim=True)  # (B, N) points that can hold the min
+                    sub = _gather_rows(near)
+                if sub is not None:
+                    moved = torch.gather(moved, 1, sub.unsqueeze(-1).expand(-1, -1, 3))
+            phi_d = E._min_pairs(E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved))
+            out.append(torch.relu(phi_d + self.escape_margin) * has)
         return torch.stack(out, dim=1)
 
-    def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int,
-                          normals: Optional[Tensor] = None) -> Tensor:
-        """(B, E*F, k) indices of the k object points closest to the hand at each escape pose
-        (closest less the floors, under contact_tol).
+    def escape_candidates(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor, k: int) -> Tensor:
+        """(B, E, k) indices of the k object points closest to the hand at each escape pose.
 
         Restricting the escape's min to them gives a min that is never below the true one, so
-        an escape it counts as blocked is blocked (the restriction is conservative).
-
-        ``normals`` (B, N, 3), the points' outward normals (zeros for interior points): with
-        :attr:`escape_leading`, the k closest of the points that the escape moves outward by at
-        least the margin."""
+        an escape it counts as blocked is blocked (the restriction is conservative)."""
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
         B, N = points.shape[:2]
         k = min(k, N)
         out = []
         with torch.no_grad():
-            floor = self.floors(ps, points)
             for e in range(delta.shape[1]):
-                for frac in self.escape_fractions:
-                    moved = move_object(points, centre, frac * delta[:, e])
-                    clr = self._escape_psi(ps, moved, floor).reshape(B, -1, N).amin(1)
-                    if self.escape_leading and normals is not None:
-                        lead = ((moved - points) * normals).sum(-1) >= max(self.escape_margin, 1e-12)
-                        lead = lead | ~lead.any(dim=1, keepdim=True)
-                        clr = torch.where(lead, clr, torch.full_like(clr, float("inf")))
-                    out.append(clr.topk(k, dim=1, largest=False).indices)
+                moved = move_object(points, centre, delta[:, e])
+                clr = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, moved).reshape(B, -1, N).amin(1)
+                out.append(clr.topk(k, dim=1, largest=False).indices)
         return torch.stack(out, dim=1)
 
     def escape_violation_restricted(self, ps: PointSet, points: Tensor, centre: Tensor, delta: Tensor,
-                                    cand: Tensor, dense: Optional[Tensor] = None) -> Tensor:
-        """:meth:`escape_violation` with each escape's min over the points ``cand`` (B, E*F, k)
-        only: (B, E*F), never below the exact violation. ``dense``: as in :meth:`floors`."""
+                                    cand: Tensor) -> Tensor:
+        """:meth:`escape_violation` with each escape's min over the points ``cand`` (B, E, k)
+        only: (B, E), never below the exact violation."""
         moved, has = self.escape_moved_candidates(points, centre, delta, cand)
-        return self.escape_violation_at(ps, points, moved, has, dense)
+        return self.escape_violation_at(ps, moved, has)
 
     def escape_moved_candidates(self, points: Tensor, centre: Tensor, delta: Tensor,
                                 cand: Tensor) -> Tuple[Tensor, Tensor]:
-        """The candidate points ``cand`` (B, E*F, k) at each escape pose, which do not depend on
-        the hand: ((B, E*F, k, 3) moved points, (B, E*F) 1 where the escape is nonzero)."""
+        """The candidate points ``cand`` (B, E, k) at each escape pose, which do not depend on
+        the hand: ((B, E, k, 3) moved points, (B, E) 1 where the escape is nonzero)."""
         if delta.dim() == 2:
             delta = delta.unsqueeze(1)
-        moved, has, i = [], [], 0
+        moved, has = [], []
         for e in range(delta.shape[1]):
             d = delta[:, e]
-            nonzero = (d.abs().sum(1) > 0).to(points.dtype)
-            for frac in self.escape_fractions:
-                sub = torch.gather(points, 1, cand[:, i].unsqueeze(-1).expand(-1, -1, 3))
-                moved.append(move_object(sub, centre, frac * d))
-                has.append(nonzero)
-                i += 1
+            sub = torch.gather(points, 1, cand[:, e].unsqueeze(-1).expand(-1, -1, 3))
+            moved.append(move_object(sub, centre, d))
+            has.append((d.abs().sum(1) > 0).to(points.dtype))
         return torch.stack(moved, dim=1), torch.stack(has, dim=1)
 
     @staticmethod
-    def _escape_argmin(ps: PointSet, moved: Tensor, floor: Optional[Tensor],
+    def _escape_argmin(ps: PointSet, moved: Tensor,
                        semi_major: Optional[Tensor] = None) -> Tuple[Tensor, Tensor, Tensor]:
-        """The arg-min pair of each escape's clearances (less the floors) over its moved points
-        (B, E, k, 3), found without a graph: sample b, primitive j and point n into the
-        flattened (B, E*k) points, each (B*E,). ``semi_major``: the links' A (B, L) if known."""
+        """The arg-min pair of each escape's clearances over its moved points (B, E, k, 3),
+        found without a graph: sample b, primitive j and point n into the flattened (B, E*k)
+        points, each (B*E,). ``semi_major``: the links' A (B, L) if known."""
         B, n_esc, k = moved.shape[:3]
         KL = ps.spheres.shape[1] + ps.foci.shape[1]
         with torch.no_grad():
             v = E.psi(ps.spheres.detach(), ps.sphere_radii, ps.foci.detach(), ps.ellipsoid_radii,
                       moved.reshape(B, n_esc * k, 3),
                       semi_major=None if semi_major is None else semi_major.detach()).reshape(B, KL, n_esc, k)
-            if floor is not None:
-                v = v - floor.detach()[:, :, None, None]
             arg = v.transpose(1, 2).reshape(B, n_esc, KL * k).argmin(2).flatten()  # (B*E,)
             b, n0 = _escape_index(B, n_esc, k, moved.device)
             j = torch.div(arg, k, rounding_mode="floor")
             n = n0 + arg % k
         return b, j, n
 
-    def escape_violation_at(self, ps: PointSet, points: Tensor, moved: Tensor, has: Tensor,
-                            dense: Optional[Tensor] = None) -> Tensor:
+    def escape_violation_at(self, ps: PointSet, moved: Tensor, has: Tensor) -> Tensor:
         """(B, E) relu(min psi + margin) over the given moved points (B, E, k, 3) of each
-        escape (from :meth:`escape_moved_candidates`), zero where ``has`` (B, E) is 0; the floors
-        under contact_tol come from the nominal ``points`` (B, N, 3). One psi for all escapes."""
+        escape (from :meth:`escape_moved_candidates`), zero where ``has`` (B, E) is 0. One psi
+        for all escapes."""
         B, n_esc, k = moved.shape[:3]
-        smooth = self.smooth_tau if self.escape_min == "smooth" else None
-        floor = self.floors(ps, points, dense)
         flat = moved.reshape(B, n_esc * k, 3)
         KL = ps.spheres.shape[1] + ps.foci.shape[1]
-        if self.sparse and smooth is None and KL and k:
+        if self.sparse and KL and k:
             # the hard min's value and gradient are those of its arg-min pair: find it without a
             # graph, then evaluate that pair alone with one
-            b, j, n = self._escape_argmin(ps, moved, floor)
+            b, j, n = self._escape_argmin(ps, moved)
             val = E._psi_at(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, flat, b, j, n)
-            if floor is not None:
-                val = val - floor[b, j]
             return torch.relu(val.reshape(B, n_esc) + self.escape_margin) * has
         v = E.psi(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, flat)
-        v = v.reshape(B, -1, n_esc, k)  # (B, K+L, E, k)
-        if floor is not None:
-            v = v - floor[:, :, None, None]
-        v = v.transpose(1, 2).reshape(B, n_esc, -1)  # (B, E, (K+L) k)
-        return torch.relu(E._min_pairs(v, smooth) + self.escape_margin) * has
+        v = v.reshape(B, -1, n_esc, k).transpose(1, 2).reshape(B, n_esc, -1)  # (B, E, (K+L) k)
+        return torch.relu(E._min_pairs(v) + self.escape_margin) * has
 
     def solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
-              delta: Optional[Tensor] = None, warm: Optional[Tuple[Tensor, Tensor]] = None,
-              normals: Optional[Tensor] = None, stiff: Optional[Tensor] = None) -> ALResult:
+              delta: Optional[Tensor] = None) -> ALResult:
         """Solve P1-dagger from omega0 (B, 6+M) against object points (B, N, 3).
 
         ``delta`` (B, 6) is Player 2's last twist, or (B, E, 6) several past twists to block at
         once (None or zeros: the Player1 baseline).
 
-        ``warm``: (mu (B, P'), rho (B,)) from a previous solve of the same samples (the previous
-        round): this solve starts from those multipliers of the nominal and self-collision
-        pairs (the first :meth:`num_fixed_constraints` columns of mu) and from those penalties;
-        the escape terms start at mu = 0. It then stops on relative improvement from its first
-        outer step on.
-
         With ``escape_points`` set, the inner solves evaluate each escape's min over the
         ``escape_points`` object points closest to the hand at that escape (chosen afresh at
         each outer step); the violations that the multipliers and stop tests see stay exact.
-        ``normals`` (B, N, 3): the points' outward normals, for :attr:`escape_leading`.
-
-        ``stiff`` (B,) bool: rows to solve with the rescue's weights (``rescue_scale`` times the
-        plain ones) from the start, beside the others in one solve; a flagged row left inside the
-        object is rescued with the plain weights. With :attr:`rescue_predict` the result's
-        ``stiff`` flags the rows whose solve with the plain weights ended inside.
         """
         if delta is not None:  # escapes that are zero for every sample have nothing to block
             d3 = delta if delta.dim() == 3 else delta.unsqueeze(1)
             d3 = d3[:, d3.abs().sum(dim=(0, 2)) > 0]
             delta = d3 if d3.shape[1] else None
-        first = None
-        if self.stiff_start and delta is None and warm is None:
-            # continuation: first with stiff penalties (the fingers approach without threading
-            # through the cloud), then the paper's schedule from there (they reach their contacts)
-            first = self._solve(state, omega0, points, centre, None, None, self._stiffer(self.stiff_start), normals)
-            omega0 = first.omega
-        scale = None
-        if stiff is not None and (stiff.dtype != torch.bool or tuple(stiff.shape) != (omega0.shape[0],)):
-            raise ValueError(f"stiff must be a bool tensor of shape ({omega0.shape[0]},), got "
-                             f"{stiff.dtype} {tuple(stiff.shape)}")
-        if stiff is not None and self.rescue_scale and bool(stiff.any()):
-            scale = torch.where(stiff, omega0.new_tensor(float(self.rescue_scale)), omega0.new_tensor(1.0))
-        else:
-            stiff = None
-        res = self._solve(state, omega0, points, centre, delta, warm, self.settings, normals, scale=scale)
-        if first is not None:
-            res.fevals += first.fevals
-            res.outer_steps += first.outer_steps
-        if self.rescue_predict:
-            res.stiff = torch.zeros(omega0.shape[0], dtype=torch.bool, device=omega0.device)
+        res = self._solve(state, omega0, points, centre, delta, self.settings)
         if not self.rescue_scale:
             return res
         pen = self.penetration(state, res.omega, points)
@@ -506,12 +341,8 @@ class Player1:
             return res
         # a start that ended inside the object (a link threaded through the sparse cloud while
         # the penalty was still weak) is solved again from its start with stiffer penalties
-        # with ``stiff``: the rows solved stiff are rescued with the plain weights, the others stiff
-        settings, rescue = ((self._stiffer(self.rescue_scale), None) if stiff is None
-                            else (self.settings, self.rescue_scale / scale[bad]))
         again = self._solve(state.subset(bad), omega0[bad], points[bad], centre[bad],
-                            None if delta is None else delta[bad], None, settings,
-                            None if normals is None else normals[bad], scale=rescue)
+                            None if delta is None else delta[bad], self._stiffer(self.rescue_scale))
         better = self.penetration(state.subset(bad), again.omega, points[bad]) < pen[bad]
         take, src = bad[better], torch.nonzero(better).flatten()
         res.omega[take], res.f[take], res.violation[take] = again.omega[src], again.f[src], again.violation[src]
@@ -521,8 +352,6 @@ class Player1:
             res.mu[take] = again.mu[src]
         res.fevals += again.fevals
         res.rescued = int(take.numel())
-        if res.stiff is not None:  # the rows whose first solve had the plain weights and ended inside
-            res.stiff[bad] = True if stiff is None else ~stiff[bad]
         return res
 
     def _stiffer(self, factor: float) -> ALSettings:
@@ -536,44 +365,37 @@ class Player1:
             return E.penetration_depth(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, points)
 
     def _solve(self, state: RobotState, omega0: Tensor, points: Tensor, centre: Tensor,
-               delta: Optional[Tensor], warm: Optional[Tuple[Tensor, Tensor]], settings: ALSettings,
-               normals: Optional[Tensor] = None, scale: Optional[Tensor] = None) -> ALResult:
+               delta: Optional[Tensor], settings: ALSettings) -> ALResult:
         def fn(w, idx):
             d = None if delta is None else delta[idx]
             f, groups = self.terms(state.subset(idx), w, points[idx], centre[idx], d)
             return f, torch.cat(list(groups.values()), dim=1)
 
-        ws = {}
-        if warm is not None:
-            n_fixed = self.num_fixed_constraints(points.shape[1])
-            ws = dict(mu0=warm[0][:, :n_fixed], rho_init=warm[1], min_outer=1)
         k = self.escape_points
         restrict = delta is not None and bool(k) and k < points.shape[1]
         if not self.sparse and not restrict:
-            return augmented_lagrangian(fn, omega0, settings, f_min=0.0, scale=scale, **ws)
+            return augmented_lagrangian(fn, omega0, settings, f_min=0.0)
         B = omega0.shape[0]
         on_outer = None
         if restrict:
-            n_terms = (delta.shape[1] if delta.dim() == 3 else 1) * len(self.escape_fractions)
-            cand = torch.zeros(B, n_terms, k, dtype=torch.long, device=omega0.device)
+            n_esc = delta.shape[1] if delta.dim() == 3 else 1
+            cand = torch.zeros(B, n_esc, k, dtype=torch.long, device=omega0.device)
 
-            moved = points.new_zeros(B, n_terms, k, 3)
-            has = points.new_zeros(B, n_terms)
+            moved = points.new_zeros(B, n_esc, k, 3)
+            has = points.new_zeros(B, n_esc)
 
             def on_outer(w, idx):
                 ps = self.hand(*state.subset(idx).pose(w))
-                cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k,
-                                                   None if normals is None else normals[idx])
+                cand[idx] = self.escape_candidates(ps, points[idx], centre[idx], delta[idx], k)
                 moved[idx], has[idx] = self.escape_moved_candidates(points[idx], centre[idx], delta[idx], cand[idx])
 
         screen = change = None
-        if self.sparse and self.screen_margin and self.contact_tol <= 0 and (delta is None or restrict):
+        if self.sparse and self.screen_margin and (delta is None or restrict):
             screen = PairScreen(B, self.screen_margin)
             change = primitive_change(self.hand.K)
 
         # the default path: the cached screen's pairs and the escapes' arg-mins in one evaluation
-        screened = (self.sparse and screen is not None and self.axis_push <= 0
-                    and self.hand.sphere_radii.dim() == 1)
+        screened = self.sparse and screen is not None and self.hand.sphere_radii.dim() == 1
         rows_of = _SubsetCache(lambda idx: (state.subset(idx), points[idx], centre[idx],
                                             moved[idx] if restrict else None, has[idx] if restrict else None))
 
@@ -581,15 +403,14 @@ class Player1:
             """The inner stand-in: the escapes' mins over their candidate points (with
             ``escape_points``), and, sparse, the nominal pairs as the penetrating ones only."""
             sub, P, c_i, moved_i, has_i = rows_of(idx)  # moved, has: set by on_outer for this idx
-            Ps = self._surface(P)
             trans, rot, q = sub.pose(w)
             ps = self.hand(trans, rot, q)
             if not self.sparse:
-                f = E.J(ps.contacts, ps.contact_radii, Ps)
-                nominal = _collision_violation(ps, P, False, self.axis_push)
-                esc = self.escape_violation_at(ps, P, moved_i, has_i)
+                f = E.J(ps.contacts, ps.contact_radii, P)
+                nominal = _collision_violation(ps, P, False)
+                esc = self.escape_violation_at(ps, moved_i, has_i)
                 return f, torch.cat([nominal, _self_violation(self.hand, ps), esc], dim=1)
-            f = E.J_active(ps.contacts, ps.contact_radii, Ps)
+            f = E.J_active(ps.contacts, ps.contact_radii, P)
             if screened:
                 return f, self._screened_violations(ps, P, idx, screen, change, moved_i, has_i)
             if screen is not None:  # the penetrating pairs among the cached candidates (exact)
@@ -598,12 +419,11 @@ class Player1:
                                        ps.ellipsoid_radii, P[r], screen.margin)
                 key = torch.cat([ps.spheres, ps.foci.flatten(1, 2)], dim=1)
                 rows, cols = screen.pairs(idx, key, change, values)
-                vals = E.psi_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, P, rows, cols,
-                                   self.axis_push)
+                vals = E.psi_pairs(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii, P, rows, cols)
                 dense = None
-            else:  # the nominal psi without a graph, once for the nominal terms and the floors
+            else:  # the nominal psi without a graph, once for the nominal terms and the escapes
                 rows, cols, vals, dense = E.psi_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
-                                                         P, E.select_penetrating, axis_push=self.axis_push)
+                                                         P, E.select_penetrating)
             h = self.hand  # the colliding self pairs, after the nominal pairs' columns
             sb, sp, sv = E.phi_self_selected(ps.spheres, ps.sphere_radii, ps.foci, ps.ellipsoid_radii,
                                              h.sphere_pairs, h.ellipsoid_sphere_pairs)
@@ -612,12 +432,11 @@ class Player1:
             tail = [P.new_zeros(len(idx), 0)]
             if delta is not None:
                 d = delta[idx]
-                tail.append(self.escape_violation_at(ps, P, moved_i, has_i, dense) if restrict
+                tail.append(self.escape_violation_at(ps, moved_i, has_i) if restrict
                             else self.escape_violation(ps, P, c_i, d, dense))
             return f, SparseViolations(rows, cols, torch.relu(-vals), torch.cat(tail, dim=1))
 
-        return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer,
-                                    scale=scale, **ws)
+        return augmented_lagrangian(fn, omega0, settings, f_min=0.0, fn_inner=fn_inner, on_outer=on_outer)
 
     def _pair_table(self, N: int, radii: Tensor) -> Tuple[Tensor, Tensor, Tensor]:
         """The columns of the nominal and self-collision pairs (the layout of :meth:`terms`:
@@ -668,7 +487,7 @@ class Player1:
         A = E.ellipsoid_semi_major(ps.foci, ps.ellipsoid_radii)  # (b, L), once
         sources = [P, ps.spheres]
         if moved is not None:
-            be, je, ne = self._escape_argmin(ps, moved, None, A)
+            be, je, ne = self._escape_argmin(ps, moved, A)
             sources.append(moved.reshape(B, -1, 3))
             b, j, n = torch.cat([b, be]), torch.cat([j, je]), torch.cat([n, (N + h.K) + ne])
         Q = torch.cat(sources, 1)  # (b, M, 3): every point a pair can use
@@ -680,13 +499,6 @@ class Player1:
             tail = torch.relu(vals[S:].reshape(B, -1) + self.escape_margin) * has
         return SparseViolations(rows, cols, torch.relu(offset[cols] - vals[:S]), tail)
 
-    def num_fixed_constraints(self, num_points: int) -> int:
-        """Constraints ahead of the escape terms: the nominal pairs ((K+L) N) and the self pairs."""
-        h = self.hand
-        prims = h.K + h.L
-        return prims * num_points + h.sphere_pairs.shape[0] + h.ellipsoid_sphere_pairs.shape[0]
-
-
 @dataclass
 class P2Result:
     delta: Tensor  #: (B, 6) the largest feasible escape found (zeros when none)
@@ -697,8 +509,6 @@ class P2Result:
     fevals: int
     mu_norm: Tensor
     rho: Tensor
-    candidates: Optional[Tensor] = None  #: (B, S, 6) every start's end twist, largest first;
-    #: zeros where that start did not end collision-free
 
 
 class Player2:
@@ -721,28 +531,19 @@ class Player2:
             near-contacts block motions as touching ones do and a grasp whose contacts lie
             within c of the surface can be firm (the official code's ``min(d_orig, thr)`` is
             the same idea per pair, which also blocks sliding along a face: the cloud's next
-            point comes within c).
-        confirm_starts: a sample whose largest escape found is below ``confirm_below`` (raw
-            |delta|), while its grasp is collision-free, is attacked once more with this many
-            other starts (another seed), and the larger escape is kept: a firm-grasp claim
-            then rests on ``starts + confirm_starts`` starts. 0: never.
+            point comes within c). The game plays with c = 0; the firm-grasp certificate
+            (:func:`~g4g_torch.solver.certify`) takes any c.
         screen_margin: see :attr:`screen_margin` (exact either way).
     """
 
     def __init__(self, eps, settings: ALSettings = ALSettings(), starts: int = 4, start_scale: float = 0.5,
                  seed: int = 0, objective_weight: float = 1e-6, sparse: bool = True,
-                 contact_tol: float = 0.0, confirm_starts: int = 0, confirm_below: float = 1e-3,
-                 screen_margin: Optional[float] = 3e-3):
+                 contact_tol: float = 0.0, screen_margin: Optional[float] = 3e-3):
         self.screen_margin = check_margin(screen_margin)  #: sparse inner solves find the violated pairs among those
         #: within this of violation at a cached pose of the object (exact); None: among all pairs
         if not contact_tol >= 0:
             raise ValueError(f"contact_tol must be >= 0 (m), got {contact_tol!r}")
-        if confirm_starts < 0:
-            raise ValueError(f"confirm_starts must be >= 0, got {confirm_starts}")
         self.contact_tol = float(contact_tol)
-        self.confirm_starts = int(confirm_starts)  #: a sample whose escape comes out below
-        #: confirm_below (a firm-grasp claim) is attacked again with this many other starts; 0: never
-        self.confirm_below = float(confirm_below)
         self.eps = torch.as_tensor(eps, dtype=torch.float64)
         if self.eps.shape != (6,) or not bool((self.eps > 0).all()):
             raise ValueError(f"eps must be 6 positive numbers (rad x3, m x3), got {eps!r}")
@@ -897,36 +698,6 @@ class Player2:
         d = torch.where(any_feas.unsqueeze(1), d, torch.zeros_like(d))
         if clear is not None:  # with contact_tol, delta = 0 is feasible for a collision-free grasp
             any_feas = any_feas | clear
-        order = score.argsort(dim=1, descending=True)
-        cand = torch.where(feas.unsqueeze(-1), delta, torch.zeros_like(delta))
-        cand = torch.gather(cand, 1, order.unsqueeze(-1).expand(-1, -1, 6))
-        out = P2Result(delta=d, norm=d.norm(dim=1), normalised=(d / eps).norm(dim=1), feasible=any_feas,
-                       violation=viol[ar, best], fevals=res.fevals,
-                       mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best],
-                       candidates=cand)
-        if self.confirm_starts:
-            self._confirm(ps, points, centre, out)
-        return out
-
-    def _confirm(self, ps: PointSet, points: Tensor, centre: Tensor, out: P2Result) -> None:
-        """Attack the firm-grasp claims of ``out`` again with ``confirm_starts`` other starts,
-        in place (points: the pruned ones). Claims: an escape below confirm_below on a grasp with
-        a collision-free answer (a feasible start, or delta = 0 under contact_tol)."""
-        claim = torch.nonzero(out.feasible & (out.norm < self.confirm_below)).flatten()
-        if claim.numel() == 0:
-            return
-        sub = PointSet(ps.spheres[claim], ps.sphere_radii, ps.foci[claim], ps.ellipsoid_radii,
-                       ps.contacts[claim], ps.contact_radii)
-        again = Player2(self.eps, self.settings, starts=self.confirm_starts, start_scale=self.start_scale,
-                        seed=self.seed + 1, objective_weight=self.objective_weight, sparse=self.sparse,
-                        contact_tol=self.contact_tol, screen_margin=self.screen_margin)
-        r = again.solve(None, sub, points[claim], centre[claim] if centre.dim() == 2 else centre, prune=False)
-        take = r.feasible & (r.norm > out.norm[claim])
-        i, j = claim[take], torch.nonzero(take).flatten()
-        out.delta[i], out.norm[i], out.normalised[i] = r.delta[j], r.norm[j], r.normalised[j]
-        out.violation[i], out.mu_norm[i], out.rho[i] = r.violation[j], r.mu_norm[j], r.rho[j]
-        if out.candidates is not None and i.numel():
-            k = min(out.candidates.shape[1], r.candidates.shape[1])
-            out.candidates[i] = 0.0
-            out.candidates[i, :k] = r.candidates[j, :k]
-        out.fevals += r.fevals
+        return P2Result(delta=d, norm=d.norm(dim=1), normalised=(d / eps).norm(dim=1), feasible=any_feas,
+                        violation=viol[ar, best], fevals=res.fevals,
+                        mu_norm=res.mu_norm.reshape(B, S)[ar, best], rho=res.rho.reshape(B, S)[ar, best])

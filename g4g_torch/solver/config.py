@@ -1,4 +1,7 @@
-"""GraspSolverCfg: the paper's parameters and the measured departures, one dataclass."""
+"""GraspSolverCfg: the paper's parameters and the measured departures, one dataclass.
+
+Options that were measured not to pay are not kept here switched off: they are removed, and
+their studies are listed in docs/departures.md ("Options removed")."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
@@ -15,10 +18,6 @@ __all__ = ["GraspSolverCfg"]
 class GraspSolverCfg:
     method: str = "game"  #: 'game' (Algorithm 1) or 'player1' (Eq. baseline-player1)
     num_points: int = 512  #: object points per grasp (N)
-    interior_points: int = 0  #: extra points inside the object per grasp (0: the paper's surface
-    #: cloud only). They enter the non-penetration terms, Player 2 and the escape blocks, not J:
-    #: the object becomes solid, so a finger that slips through a gap of the surface cloud can no
-    #: longer rest inside it (:meth:`~g4g_torch.objects.ObjectModel.interior_points`)
     T: int = 10  #: IBR rounds
     ibr_eps: float = 1e-3  #: firm-grasp threshold on |delta| (rad and m mixed, as the paper)
     ibr_eps_prime: float = 1e-5  #: no-progress threshold
@@ -42,23 +41,15 @@ class GraspSolverCfg:
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
     #: README, "Per-hand solver defaults"); GraspSolver.cfg holds the value used
-    p1_constraint_scale: float = 1.0  #: Player 1's violations enter L_rho in metres / this (1e3:
-    #: millimetres, so that rho_0 = 1 already weighs them against J). Measured on barrett
-    #: (cube_small, cylinder_can, 8 grasps each; CPU time): 1e3 with p1_min_outer=1 halves the time
-    #: per grasp (player1 0.34 -> 0.18 s, game 3.4 -> 1.8 s), but the game's cruder Player-1
-    #: answers then leave every escape open (6 objects: normalised escape 2.449, the box corner),
-    #: so the default stays 1.
-    p1_min_outer: int = 4  #: Player 1's outer steps before the relative-improvement stop applies
-    p1_feasible_stop_min_outer: bool = False  #: Player 1's feasibility stop waits for p1_min_outer too
+    p1_min_outer: int = 4  #: Player 1's outer steps before the relative-improvement stop applies (at
+    #: rho = 1 the penalty is too small to move millimetre violations, so an earlier test would stop
+    #: every sample at once; docs/departures.md, "The augmented Lagrangian's schedule")
     p2_min_outer: int = 4  #: Player 2's outer steps before the relative-improvement stop applies
     p2_starts: int = 4  #: Player 2's multi-start twists. Measured on 24 Player1 grasps (barrett;
     #: cube_small, cylinder_can, mug; experiments/p2_starts.py): the median escape found was
     #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
     #: 39 / 60 / 68 / 117 / 792 ms per grasp.
-    p2_confirm_starts: int = 0  #: Player 2 attacks a firm-grasp claim (its escape below ibr_eps
-    #: on a collision-free grasp) once more with this many other starts before the game accepts it
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
-    p1_block_candidates: int = 1  #: escapes per round Player 1 blocks (Player 2's best start only: 1)
     p1_escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
     #: the points closest to the hand at it (conservative; the violations stay exact); None: all
     p1_escape_margin: float = 1e-4  #: Player 1's blocks penetrate the moved object by at least this (m),
@@ -66,50 +57,18 @@ class GraspSolverCfg:
     #: objects x 3 grasps per hand, 32-start certificate): stalls 12 -> 3 of 18 on barrett, and the
     #: median escape |delta / eps| 2.437 -> 2.324 (barrett), 2.256 -> 2.182 (allegro), 2.362 -> 2.338
     #: (shadow), 2.449 -> 2.307 (leap)
-    p1_escape_leading: bool = False  #: Player 1's inner solves take each escape's min over the points
-    #: on its leading side only, those it moves outward by p1_escape_margin or more (a block at a
-    #: trailing point is inside the nominal object; players.Player1.escape_leading); False: all
-    #: points, the paper. Measured (6 objects x 16 grasps): shadow's failed blocks 32 -> 17 % and
-    #: stalls 15 -> 9 of 96, but its median escape |delta / eps| 2.324 -> 2.333 (barrett 2.036 ->
-    #: 2.066), so it is off by default
-    p1_stiff_start: Optional[float] = None  #: Player 1's solves with nothing to block (Player1, the
-    #: game's first round) first run with the violations weighed this many times more, then with
-    #: the default weights from there (a continuation); None: never
-    p1_axis_push: float = 0.0  #: Player 1's nominal link clearances times a factor up to 1 + this
-    #: on the link's focal segment (same zero set; removes the clearance's stationary point there)
     p1_rescue_scale: Optional[float] = 10.0  #: Player 1 solves a sample that ended penetrating the
     #: object by more than 0.1 mm again from its start, with its violations weighed this many times
-    #: more (p1_constraint_scale x this), and keeps the less penetrating answer; None: never (the
-    #: paper). At rho_0 = 1 the penalty is weak against J, and a link can thread through the
+    #: more, and keeps the less penetrating answer; None: never (the paper). At rho_0 = 1 the penalty is weak against J, and a link can thread through the
     #: sparse cloud during the first outer step and stay there (its clearance has a stationary
     #: point on the link's axis). Measured (experiments/compare.py, D(R,O)'s 10 validate objects
     #: x 10 grasps per hand, same seeds, None -> 10): the game's 'infeasible' games 5 / 10 / 52 /
     #: 2 -> 3 / 1 / 0 / 2 % and its 'strict' success 82 / 63 / 14 / 68 -> 84 / 71 / 18 / 66 %
     #: (barrett / allegro / shadow / leap)
-    p1_rescue_predict: bool = False  #: a sample that Player 1 had to rescue in a round is solved
-    #: with the rescue's weights at once in the next (per-sample weights, in the same solve as the
-    #: others), and rescued with the plain weights if that ends inside; the round after, plain
-    #: again. Measured: Barrett's bench at batch 128 14 % faster, its escape +0.023 (-0.032, +0.077);
-    #: ShadowHand's escape +0.176 (+0.038, +0.219), so it is off (README, "Measured: speed")
-    p1_warm_start: bool = False  #: Player 1 starts each round from its last multipliers and penalties
-    p1_warm_rho_divisor: float = 1.0  #: ... its last penalties divided by this
-    contact_tol: float = 0.0  #: c (m of clearance): Player 2's twist is collision-free when each
-    #: primitive's clearance to the moved object stays >= min(its clearance to the nominal one, c),
-    #: and Player 1 blocks an escape by taking some primitive below that (the official code's
-    #: min(d_orig, thr), per primitive); 0: >= 0, the paper's phi >= 0. With c > 0 contacts within
-    #: c of the surface block motions as touching ones do. Measured (README, "Near-contacts"): at
-    #: c = 3 mm the firm label predicts success in simulation, but the overall success is not higher
     screen_margin: Optional[float] = 3e-3  #: the sparse inner solves of both players look for the
     #: violated pairs among those within this (m) of violation at a cached state, screened again
     #: per sample once a Lipschitz bound on the change reaches it (exact: the same terms and
     #: gradients; g4g_torch.game.screen); None: among all pairs at every evaluation
-    escape_fractions: tuple = (1.0,)  #: Player 1 blocks each escape at these fractions of it
-    stall_on_norm: bool = False  #: the paper's no-progress test on the change of |delta|. Measured
-    #: (experiments/game_report.py, 6 objects x 16 grasps): it stalls games whose escapes jump between
-    #: corners of the eps box, 68 of 96 on shadow, and the median escape |delta / eps| rose 2.324 ->
-    #: 2.449 (shadow) and 2.036 -> 2.143 (barrett); False tests the change of the twist itself
-    escape_min: str = "hard"  #: 'hard' or 'smooth' min in Player 1's phi(x_R, exp(delta)) <= 0
-    smooth_tau: float = 1e-3  #: smooth-min temperature (m)
     jitter_rotation: float = 0.2  #: init jitter (rad)
     jitter_translation: float = 0.01  #: init jitter (m)
     device: str = "cpu"
@@ -136,12 +95,6 @@ class GraspSolverCfg:
         if self.p1_inner_iters is not None and int(self.p1_inner_iters) < 1:
             raise ValueError(f"p1_inner_iters must be >= 1 or None, got {self.p1_inner_iters!r}")
         check_margin(self.screen_margin)
-        if int(self.interior_points) < 0:
-            raise ValueError(f"interior_points must be >= 0, got {self.interior_points!r}")
-        if int(self.p2_confirm_starts) < 0:
-            raise ValueError(f"p2_confirm_starts must be >= 0, got {self.p2_confirm_starts!r}")
-        if not float(self.contact_tol) >= 0:
-            raise ValueError(f"contact_tol must be >= 0 (m), got {self.contact_tol!r}")
         for f in fields(self):  # a switch given as a string ('False' is truthy) is an error, not True
             if isinstance(f.default, bool) and not isinstance(getattr(self, f.name), bool):
                 raise ValueError(f"{f.name} must be true or false, got {getattr(self, f.name)!r}")
@@ -154,8 +107,7 @@ class GraspSolverCfg:
         return ALSettings(tol=self.C_tol, rel_improvement=self.rel_improvement, max_outer=self.W1, rho0=self.rho0,
                           rho_factor=self.rho_factor, rho_max=self.rho_max,
                           inner_iters=self.inner_iters if self.p1_inner_iters is None else int(self.p1_inner_iters),
-                          constraint_scale=self.p1_constraint_scale, min_outer=self.p1_min_outer,
-                          feasible_stop_min_outer=self.p1_feasible_stop_min_outer, inner=self.inner_solver)
+                          min_outer=self.p1_min_outer, inner=self.inner_solver)
 
     def p2_settings(self) -> ALSettings:
         return ALSettings(tol=self.phi_tol, rel_improvement=self.rel_improvement, max_outer=self.W2, rho0=self.rho0,

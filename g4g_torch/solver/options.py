@@ -2,10 +2,10 @@
 scripts of ``experiments/``.
 
     from g4g_torch.solver.options import parse_options, solver_cfg
-    opts = parse_options(["p1_warm_start=true", "T=5"], "--solver")   # {"p1_warm_start": True, "T": 5}
+    opts = parse_options(["tune_malloc=false", "T=5"], "--solver")    # {"tune_malloc": False, "T": 5}
     cfg = solver_cfg(opts, "--solver", method="player1")              # a GraspSolverCfg
 
-Values are JSON where they parse as JSON (``true``, ``5``, ``1e-3``, ``null``, ``[0.5, 1.0]``),
+Values are JSON where they parse as JSON (``true``, ``5``, ``1e-3``, ``null``),
 else the string itself (``dtype=float64``). :func:`solver_cfg` checks every key against the
 fields of :class:`~g4g_torch.solver.config.GraspSolverCfg` and every value against the field's
 type annotation (read from the dataclass, so fields added or removed there need no change
@@ -49,8 +49,6 @@ def _describe(tp) -> str:
     origin = typing.get_origin(tp)
     if origin is typing.Union:
         return " or ".join(_describe(a) for a in typing.get_args(tp))
-    if origin in (tuple, list) or tp in (tuple, list):
-        return "a list"
     names = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
     return names.get(tp, getattr(tp, "__name__", str(tp)))
 
@@ -59,7 +57,7 @@ _MISMATCH = object()
 
 
 def _coerce(value, tp):
-    """``value`` as type ``tp`` (ints accepted for floats, lists for tuples), or _MISMATCH."""
+    """``value`` as type ``tp`` (ints accepted for floats), or _MISMATCH."""
     if tp is typing.Any:
         return value
     if tp is type(None):
@@ -80,23 +78,13 @@ def _coerce(value, tp):
         return float(value) if ok else _MISMATCH
     if tp is str:
         return value if isinstance(value, str) else _MISMATCH
-    if tp in (tuple, list) or origin in (tuple, list):
-        if not isinstance(value, (list, tuple)):
-            return _MISMATCH
-        args = [a for a in typing.get_args(tp) if a is not Ellipsis]
-        if args:  # Tuple[float, ...] / List[int]: every element of the (first) element type
-            items = [_coerce(v, args[0]) for v in value]
-            if any(v is _MISMATCH for v in items):
-                return _MISMATCH
-            value = items
-        return tuple(value) if (tp is tuple or origin is tuple) else list(value)
     if isinstance(tp, type):
         return value if isinstance(value, tp) else _MISMATCH
     return value  # an annotation this check does not know: left to the dataclass
 
 
 def check_value(cls, key: str, value, flag: str = "--solver"):
-    """``value`` checked (and converted: list -> tuple, int -> float) against the annotation of
+    """``value`` checked (and converted: int -> float) against the annotation of
     field ``key`` of dataclass ``cls``; ValueError naming ``flag``, the key and the value."""
     hints = typing.get_type_hints(cls)
     v = _coerce(value, hints.get(key, typing.Any))

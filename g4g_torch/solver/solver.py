@@ -55,17 +55,11 @@ class GraspSolver:
         cap = hand.config.solver.get("p1_inner_iters")
         if self.cfg.p1_inner_iters is None and cap is not None:  # the hand's default (a copy of cfg)
             self.cfg = replace(self.cfg, p1_inner_iters=min(int(cap), int(self.cfg.inner_iters)))
-        self.player1 = Player1(hand, self.cfg.p1_settings(), self.cfg.escape_min, self.cfg.smooth_tau,
-                               self.cfg.escape_fractions, escape_points=self.cfg.p1_escape_points,
-                               escape_margin=self.cfg.p1_escape_margin,
-                               surface_points=self.cfg.num_points, axis_push=self.cfg.p1_axis_push,
-                               rescue_scale=self.cfg.p1_rescue_scale,
-                               rescue_predict=self.cfg.p1_rescue_predict, stiff_start=self.cfg.p1_stiff_start,
-                               contact_tol=self.cfg.contact_tol, screen_margin=self.cfg.screen_margin,
-                               escape_leading=self.cfg.p1_escape_leading)
+        self.player1 = Player1(hand, self.cfg.p1_settings(), escape_points=self.cfg.p1_escape_points,
+                               escape_margin=self.cfg.p1_escape_margin, rescue_scale=self.cfg.p1_rescue_scale,
+                               screen_margin=self.cfg.screen_margin)
         self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
-                               contact_tol=self.cfg.contact_tol, confirm_starts=self.cfg.p2_confirm_starts,
-                               confirm_below=self.cfg.ibr_eps, screen_margin=self.cfg.screen_margin)
+                               screen_margin=self.cfg.screen_margin)
 
     @property
     def dtype(self):
@@ -79,7 +73,7 @@ class GraspSolver:
                 first_index: int = 0):
         """Object clouds, bounds and initial omega_R for a batch: (points (B, N, 3), centre (B, 3),
         state, omega0 (B, D)), and with ``with_normals`` the points' outward normals (B, N, 3) last
-        (zeros for interior points; the same draws either way).
+        (the same draws either way).
 
         Grasp k of the batch is grasp ``first_index + k`` of ``seed``: its cloud and its start come
         from its own generator (:func:`~g4g_torch.game.init.grasp_generator`), so they do not
@@ -87,7 +81,7 @@ class GraspSolver:
         cfg, hand = self.cfg, self.hand
         dt, dev = self.dtype, self.device
         gens = [grasp_generator(int(seed), int(first_index) + k) for k in range(num_grasps)]
-        clouds = [obj.sample_cloud(cfg.num_points, int(cfg.interior_points), generator=g, dtype=dt,
+        clouds = [obj.sample_cloud(cfg.num_points, generator=g, dtype=dt,
                                    return_normals=with_normals) for g in gens]
         normals = None
         if with_normals:
@@ -153,24 +147,19 @@ class GraspSolver:
 
     def _solve_units(self, units, on_round) -> List[GraspResult]:
         t0 = time.perf_counter()
-        lead = self.cfg.p1_escape_leading and self.cfg.method == "game"
-        preps = [self.prepare(obj, int(num), int(seed), with_normals=lead, first_index=int(first))
+        preps = [self.prepare(obj, int(num), int(seed), first_index=int(first))
                  for obj, seed, first, num in units]
         points = torch.cat([p[0] for p in preps])
         centre = torch.cat([p[1] for p in preps])
         state = RobotState(R0=torch.cat([p[2].R0 for p in preps]), lower=torch.cat([p[2].lower for p in preps]),
                            upper=torch.cat([p[2].upper for p in preps]))
         omega0 = torch.cat([p[3] for p in preps])
-        normals = torch.cat([p[4] for p in preps]) if lead else None
         B = points.shape[0]
         if self.cfg.method == "game":
             out = ibr(self.player1, self.player2, state, omega0, points, centre,
                       IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
-                                  stall_on_norm=self.cfg.stall_on_norm, memory=self.cfg.p1_memory,
-                                  block_candidates=self.cfg.p1_block_candidates,
-                                  warm_start=self.cfg.p1_warm_start,
-                                  warm_rho_divisor=self.cfg.p1_warm_rho_divisor),
-                      on_round=on_round, normals=normals)
+                                  memory=self.cfg.p1_memory),
+                      on_round=on_round)
             omega, delta = out.omega, out.delta
             status = [STATUS_NAMES[i] for i in out.status.tolist()]
             rounds, log = out.rounds, out.log
