@@ -56,7 +56,8 @@ def test_clouds_are_exactly_the_solvers(runs):
     f = chunk_files(runs / "plain")[3]  # cylinder_can, chunk 1
     d = read_chunk(f)
     res = GraspSolver("barrett", GraspSolverCfg(method="player1", **FAST)).solve(
-        load_object("cylinder_can"), num_grasps=1, seed=int(d["points_seed"]))
+        load_object("cylinder_can"), num_grasps=1, seed=int(d["points_seed"]),
+        first_index=int(d["points_first_index"]))
     assert torch.equal(rebuilt.clouds(3), res.object_points.float())
     assert np.array_equal(res.qpos.numpy(), d["qpos"])
 
