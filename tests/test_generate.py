@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from g4g_torch.data.generate import (FORMAT, TIMING_KEYS, GenerateConfig, ResumeError, chunk_files, chunk_seed, generate,
+from g4g_torch.data.generate import (FORMAT, TIMING_KEYS, GenerateConfig, ResumeError, chunk_files, chunk_seed, object_seed, generate,
                                 read_chunk, resolve_objects, shard_units, work_units)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -108,7 +108,10 @@ def test_chunk_seeds_do_not_depend_on_run_order():
     objs_rev, _ = resolve_objects("cylinder_can,cube_small")
     by_key = {(objs[x.obj].id, x.chunk): x.seed for x in u}
     assert all(by_key[(objs_rev[x.obj].id, x.chunk)] == x.seed for x in work_units(objs_rev, 5, 2, seed=7))
-    assert len(set(by_key.values())) == 6 and chunk_seed(8, "cube_small", 0) != chunk_seed(7, "cube_small", 0)
+    # one seed per object (a grasp is grasp k of its object's seed, whatever its chunk), distinct
+    # across objects and run seeds
+    assert len(set(by_key.values())) == 2 and chunk_seed(8, "cube_small", 0) != chunk_seed(7, "cube_small", 0)
+    assert {x.seed for x in u if x.obj == 0} == {object_seed(7, objs[0].id)}
     for n in (1, 2, 4, 6, 9):
         parts = [shard_units(u, i, n) for i in range(n)]
         assert sum(parts, []) == u
