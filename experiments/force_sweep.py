@@ -35,7 +35,8 @@ FRICTIONS = "1.0,0.9,0.8,0.7,0.6,0.5,0.4,0.3,0.2,0.1"
 def sweep_runs(runs, protocol, forces, frictions, grasps=None, workers=1):
     """One row per (grasp, sweep point): hand, variant, seed, object, chunk, grasp, sweep, value, success."""
     from g4g_torch.data.schema import chunk_files
-    from g4g_torch.sim.evaluate import SimConfig, evaluate, load_eval_inputs
+    from g4g_torch.data.evaluate import load_eval_inputs
+    from g4g_torch.sim.evaluate import SimConfig, evaluate
 
     rows, cache = [], {}
     for hand, variant, seed, d in runs:

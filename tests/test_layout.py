@@ -105,3 +105,22 @@ def test_lazy_names_resolve():
     assert "mug" in g4g_torch.BUILTIN_OBJECTS
     with pytest.raises(AttributeError):
         g4g_torch.no_such_name
+
+
+#: the subpackages from the top layer down: a module may import only from its own subpackage
+#: and those after it
+LAYERS = ["cli", "viz", "data", "sim", "solver", "game", "optim", "objects", "hand", "util"]
+
+
+def test_subpackages_import_only_downwards():
+    graph = import_graph()
+    rank = {name: i for i, name in enumerate(LAYERS)}
+
+    def layer(mod):
+        parts = mod.split(".")
+        return parts[1] if len(parts) > 1 else None  # None: the top-level package
+
+    assert set(rank) == {layer(m) for m in graph if layer(m)}, "LAYERS must list every subpackage"
+    up = [(m, d) for m, deps in graph.items() for d in deps
+          if layer(m) and layer(d) and rank[layer(d)] < rank[layer(m)]]
+    assert up == [], "imports pointing up the layers: " + ", ".join(f"{m} -> {d}" for m, d in up)

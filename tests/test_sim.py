@@ -395,7 +395,7 @@ def test_object_pose_is_undone_on_loading(generated, tmp_path):
     from scipy.spatial.transform import Rotation
 
     from g4g_torch.data.schema import chunk_files, read_grasps, write_grasp_file
-    from g4g_torch.sim.evaluate import load_eval_inputs
+    from g4g_torch.data.evaluate import load_eval_inputs
 
     d = read_grasps(chunk_files(generated)[0])
     q = d["qpos"]

@@ -18,7 +18,8 @@ def cmd_eval(args) -> int:
 
     from g4g_torch.cli.common import emit
     from g4g_torch.data.schema import grasp_files
-    from g4g_torch.sim.evaluate import PROTOCOLS, SimConfig, evaluate_file
+    from g4g_torch.data.evaluate import evaluate_file
+    from g4g_torch.sim.evaluate import PROTOCOLS, SimConfig
 
     if args.protocol not in PROTOCOLS:
         raise ValueError(f"--protocol {args.protocol!r}: expected one of {', '.join(PROTOCOLS)}")

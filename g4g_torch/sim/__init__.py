@@ -1,1 +1,1 @@
-"""sim"""
+"""The MuJoCo disturbance test: the scene, the grasp controller and the evaluation."""
