@@ -323,3 +323,11 @@ def test_resume_refuses_a_run_of_the_old_chunk_format(base_run, tmp_path):
     with pytest.raises(ResumeError, match=r'format: "g4g_torch.training/1" -> "g4g_torch.grasps/2"'):
         run(tmp_path / "old", resume=True)
     assert not (tmp_path / "old" / "grasps").exists()
+
+
+def test_solve_batch_needs_the_batched_inner_solver():
+    with pytest.raises(ValueError, match="inner_solver='batched'"):
+        GenerateConfig(robot="barrett", solve_batch=64)
+    with pytest.raises(ValueError, match="solve_batch must be None or a positive int"):
+        GenerateConfig(robot="barrett", solve_batch=0, solver={"inner_solver": "batched"})
+    assert GenerateConfig(robot="barrett", solve_batch=64, solver={"inner_solver": "batched"}).solve_batch == 64

@@ -89,8 +89,8 @@ class GenerateConfig:
     #: grasps per solve, packed across objects: consecutive pending units (of one object or of
     #: several) share one batch of at most this many grasps (:meth:`GraspSolver.solve_units`), and
     #: each unit is still written as its own chunk. None: each unit is one solve (``batch_size``).
-    #: With ``solver={"inner_solver": "batched"}`` a grasp does not depend on its batch, so the
-    #: data are the same whatever this is.
+    #: Needs ``solver={"inner_solver": "batched"}``, with which a grasp does not depend on its
+    #: batch, so the data are the same whatever this is (it is not in the config hash).
     solve_batch: Optional[int] = None
 
     def __post_init__(self):
@@ -114,6 +114,11 @@ class GenerateConfig:
         if self.solve_batch is not None and (isinstance(self.solve_batch, bool) or not isinstance(
                 self.solve_batch, (int, np.integer)) or self.solve_batch < 1):
             raise ValueError(f"solve_batch must be None or a positive int, got {self.solve_batch!r}")
+        if self.solve_batch is not None and self.solver.get("inner_solver") != "batched":
+            raise ValueError(f"solve_batch={self.solve_batch} needs solver option inner_solver='batched' "
+                             "(--solver inner_solver=batched): with the shared torch.optim.LBFGS a grasp depends "
+                             "on the chunks that share its solve, so the data would change with the run's order, "
+                             "shards and resumes")
 
     def solver_cfg(self):
         """The :class:`~g4g_torch.solver.GraspSolverCfg` (:func:`g4g_torch.solver.options.solver_cfg`:
@@ -421,8 +426,6 @@ def run_config(cfg: GenerateConfig, objects: Sequence[ObjectSpec], hand_config) 
         "store_points": bool(cfg.store_points),
         "file_format": cfg.format,
     }
-    if cfg.solve_batch is not None and solver.get("inner_solver") != "batched":
-        d["solve_batch"] = int(cfg.solve_batch)  # a shared inner solver's answers depend on the batch
     if cfg.certify_starts:  # absent otherwise: runs without the label keep their hash
         d["certify"] = {"starts": int(cfg.certify_starts), "contact_tol": float(cfg.certify_contact_tol)}
     return json.loads(json.dumps(d, default=str))
