@@ -36,8 +36,9 @@ class GraspSolverCfg:
     #: batch's summed objective: one line search, history and stop test for the batch) or 'batched'
     #: (g4g_torch.optim.batched_lbfgs, one L-BFGS per sample: a grasp does not depend on the other
     #: grasps of its batch, bitwise in float64 with ATEN_CPU_CAPABILITY=default). Measured
-    #: (tools/bench_engine.py, game, cube_small; experiments/engine/): 'batched' takes 1.3 to 1.5
-    #: times as long per grasp at batch 1 and 64, so 'torch' stays the default
+    #: (tools/bench_engine.py, game, cube_small; experiments/engine/): 'batched' at batch 64 is
+    #: 26 / 21 % faster on ShadowHand / LEAP, even on Allegro, 27 % slower on Barrett, and 1.1 to
+    #: 1.7 times slower at batch 1
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
     #: README, "Per-hand solver defaults"); GraspSolver.cfg holds the value used
