@@ -41,20 +41,20 @@ class GraspSolverCfg:
     #: 1.7 times slower at batch 1
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
-    #: README, "Per-hand solver defaults"); GraspSolver.cfg holds the value used
+    #: docs/departures.md; measured at commit 15c9398); GraspSolver.cfg holds the value used
     p1_min_outer: int = 4  #: Player 1's outer steps before the relative-improvement stop applies (at
     #: rho = 1 the penalty is too small to move millimetre violations, so an earlier test would stop
     #: every sample at once; docs/departures.md, "The augmented Lagrangian's schedule")
     p2_min_outer: int = 4  #: Player 2's outer steps before the relative-improvement stop applies
     p2_starts: int = 4  #: Player 2's multi-start twists. Measured on 24 Player1 grasps (barrett;
-    #: cube_small, cylinder_can, mug; experiments/p2_starts.py): the median escape found was
+    #: cube_small, cylinder_can, mug; experiments/p2_starts.py at commit 15c9398): the median escape found was
     #: 0.0187 / 0.0189 / 0.0193 / 0.0190 / 0.0190 with 1 / 2 / 4 / 8 / 64 starts, at
     #: 39 / 60 / 68 / 117 / 792 ms per grasp.
     p1_memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
     p1_escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
     #: the points closest to the hand at it (conservative; the violations stay exact); None: all
     p1_escape_margin: float = 1e-4  #: Player 1's blocks penetrate the moved object by at least this (m),
-    #: beyond Player 2's tolerance phi_tol (the paper: 0). Measured (experiments/game_report.py, 6
+    #: beyond Player 2's tolerance phi_tol (the paper: 0). Measured (experiments/game_report.py at commit 15c9398, 6
     #: objects x 3 grasps per hand, 32-start certificate): stalls 12 -> 3 of 18 on barrett, and the
     #: median escape |delta / eps| 2.437 -> 2.324 (barrett), 2.256 -> 2.182 (allegro), 2.362 -> 2.338
     #: (shadow), 2.449 -> 2.307 (leap)
@@ -73,17 +73,17 @@ class GraspSolverCfg:
     jitter_rotation: float = 0.2  #: init jitter (rad)
     jitter_translation: float = 0.01  #: init jitter (m)
     device: str = "cpu"
-    dtype: str = "float32"  #: 'float32' or 'float64'. Measured (experiments/game_report.py, 6 objects,
+    dtype: str = "float32"  #: 'float32' or 'float64'. Measured (experiments/game_report.py at commit 15c9398, 6 objects,
     #: 288 grasps per hand on barrett, allegro, shadow, 96 on leap; 32-start float64 certificate):
     #: the median escape float64 -> float32 was 0.0177 -> 0.0178 / 0.0169 -> 0.0169 / 0.0189 ->
     #: 0.0180 / 0.0175 -> 0.0168; g4g bench (3 objects): 21 / 5 / 16 / 25 % less time per grasp
-    #: (barrett / allegro / shadow / leap; README, "Measured: speed")
+    #: (barrett / allegro / shadow / leap; docs/departures.md; commit 15c9398)
     threads: Optional[int] = 1  #: torch CPU threads during a solve (restored after); None: leave as is.
     #: The tensors are small, so one thread is faster than several on a CPU.
     tune_malloc: bool = True  #: on a CPU, raise glibc's mmap and trim thresholds for this process
     #: (:func:`g4g_torch.util.runtime.tune_malloc`) when the solver is built: freed tensors are reused
     #: instead of page-faulted in again. Measured (g4g bench, barrett, batch 32, cube_small, one
-    #: worker): 0.759 -> 0.731 s per grasp (README, "Measured: speed"). False: leave it as it is
+    #: worker): 0.759 -> 0.731 s per grasp (docs/departures.md; commit 15c9398). False: leave it as it is
 
     def __post_init__(self):
         if self.method not in ("game", "player1"):

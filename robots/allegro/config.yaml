@@ -95,12 +95,12 @@ spread_joints: [ffj0, mfj0, rfj0, thj1]   # D(R,O) controller skips joints 0.0, 
 
 solver:
   # Player 1's L-BFGS iterations per AL step (GraspSolverCfg.p1_inner_iters left unset: 30).
-  # Measured (experiments/game_report.py, 6 built-in objects x 16 grasps, seeds 500 and 600, 32-start
-  # certificate; experiments/pool_reports.py): the median normalised escape 1.955 -> 1.743, 90 %
+  # Measured at commit 15c9398 (experiments/game_report.py, 6 built-in objects x 16 grasps, seeds 500 and 600, 32-start
+  # certificate; experiments/pool_reports.py, both since replaced by experiments/compare.py): the median normalised escape 1.955 -> 1.743, 90 %
   # interval of the difference (-0.276, -0.015) over the 12 solves (g4g bench: 56 -> 41 of 768 games
   # 'infeasible'; its time per grasp changed by less than the VM's drift). On
   # ShadowHand 20 iterations lost escape (+0.084) and on Barrett the change was within the noise,
-  # so only Allegro sets it (README, "Per-hand solver defaults").
+  # so only Allegro sets it (docs/departures.md).
   p1_inner_iters: 20
 
 reference:
