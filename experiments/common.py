@@ -16,7 +16,6 @@ import platform
 import shlex
 import subprocess
 import sys
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 from typing import Dict, List, Optional
@@ -64,19 +63,10 @@ def provenance_md(p: Dict[str, object]) -> str:
 
 
 def write_text(path: Path, text: str):
-    """Write through a temporary file in the same folder, fsync, rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp", dir=str(path.parent))
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    """Write atomically, following the umask (the package's one writer)."""
+    from g4g_torch.util.files import atomic_text
+
+    return atomic_text(path, text)
 
 
 def write_report(out: Path, name: str, data: Dict[str, object], markdown: str):
