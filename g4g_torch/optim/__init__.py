@@ -1,7 +1,7 @@
 """Optimisers for batches of independent problems.
 
-- :func:`batched_lbfgs` / :class:`BatchedLBFGS`: per-sample L-BFGS (own history, own strong-Wolfe
-  or fixed-step line search, own stop tests), a batch-independent replacement for
+- :func:`batched_lbfgs` / :class:`BatchedLBFGS`: per-sample L-BFGS (own history, own weak-Wolfe
+  line search in rounds of one batched evaluation, own stop tests), a batch-independent replacement for
   ``torch.optim.LBFGS`` on a summed batch objective. Settings in :class:`LBFGSCfg`, outcome in
   :class:`LBFGSResult`.
 """

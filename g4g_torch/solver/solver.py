@@ -111,7 +111,7 @@ class GraspSolver:
               on_round: Optional[Callable[[int, Dict], None]] = None, first_index: int = 0) -> GraspResult:
         """Synthesise ``num_grasps`` grasps of ``obj``: grasps ``first_index`` ..
         ``first_index + num_grasps - 1`` of ``seed``. A grasp depends on (obj, seed, its index)
-        only, not on how many others share the call (with the default ``inner='batched'``)."""
+        only, not on how many others share the call (with ``inner_solver='batched'``)."""
         if num_grasps < 1:
             raise ValueError(f"num_grasps must be >= 1, got {num_grasps}")
         threads = torch.get_num_threads()
