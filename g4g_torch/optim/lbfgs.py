@@ -13,9 +13,9 @@ them into ``F(x) = sum_k f_k(x_k)``, and then every sample shares
   gradient entry over the batch is small, so samples are under- or over-solved.
 
 A sample's answer therefore depends on which other samples share its batch. This module runs
-L-BFGS (the two-loop recursion and the stop tests of ``torch.optim.LBFGS``) *per sample*, fully
-vectorised: every sample has its own history, step length, backtracking line search and stop
-test, and the only operations that look across the batch are the ``nonzero`` calls that decide
+L-BFGS (the direction of the two-loop recursion, in its compact form, and the stop tests of
+``torch.optim.LBFGS``) *per sample*, fully vectorised: every sample has its own history, step
+length, weak-Wolfe line search and stop test, and the only operations that look across the batch are the ``nonzero`` calls that decide
 which rows still need an evaluation. Finished samples are dropped from the working set.
 
 The iterations run in rounds of one batched evaluation: each active sample is evaluated once
@@ -155,30 +155,8 @@ def _sanitize(f: Tensor, g: Tensor) -> Tuple[Tensor, Tensor]:
     return f, g
 
 
-def _cubic_interpolate(x1: Tensor, f1: Tensor, g1: Tensor, x2: Tensor, f2: Tensor, g2: Tensor,
-                       lo: Tensor, hi: Tensor) -> Tensor:
-    """Minimiser of the cubic through (x1, f1, g1), (x2, f2, g2), clamped to [lo, hi].
-
-    Element-wise port of ``torch.optim.lbfgs._cubic_interpolate``; all arguments (b,).
-    Falls back to the midpoint of [lo, hi] when the cubic has no minimiser (as torch does) and,
-    in addition, when the interpolant is not finite (e.g. an end point with f = inf).
-    """
-    d1 = g1 + g2 - 3 * (f1 - f2) / (x1 - x2)
-    d2_square = d1 ** 2 - g1 * g2
-    has_min = d2_square >= 0
-    d2 = torch.where(has_min, d2_square, torch.zeros_like(d2_square)).sqrt()
-    min_pos = torch.where(
-        x1 <= x2,
-        x2 - (x2 - x1) * ((g2 + d2 - d1) / (g2 - g1 + 2 * d2)),
-        x1 - (x1 - x2) * ((g1 + d2 - d1) / (g1 - g2 + 2 * d2)),
-    )
-    t = torch.minimum(torch.maximum(min_pos, lo), hi)
-    mid = (lo + hi) / 2.0
-    return torch.where(has_min & torch.isfinite(t), t, mid)
-
-
-def _two_loop(g: Tensor, S: Tensor, Y: Tensor, rho: Tensor, count: Tensor, h_diag: Tensor,
-              slots: Optional[int] = None) -> Tensor:
+def _direction(g: Tensor, S: Tensor, Y: Tensor, count: Tensor, h_diag: Tensor,
+               slots: Optional[int] = None) -> Tensor:
     """L-BFGS direction ``d = -H g`` per sample, from the compact representation of H.
 
     The two-loop recursion costs about ten small operations per stored pair; on a CPU, where
@@ -194,7 +172,6 @@ def _two_loop(g: Tensor, S: Tensor, Y: Tensor, rho: Tensor, count: Tensor, h_dia
         g: (b, n) gradients.
         S, Y: (b, m, n) steps and gradient changes, oldest first, the newest pair in slot
             ``m - 1``; a sample with ``count`` pairs holds zeros in slots ``0 .. m - count - 1``.
-        rho: (b, m) ``1 / y's`` per slot (0 in the empty slots; unused here).
         count: (b,) long, valid pairs per sample.
         h_diag: (b,) initial inverse-Hessian scale ``gamma = s'y / y'y`` of the newest pair.
         slots: an upper bound on ``count`` known to the caller (None: m); only the newest
@@ -282,9 +259,9 @@ def batched_lbfgs(fun: Objective, x0: Tensor, cfg: LBFGSCfg = LBFGSCfg(),
         ValueError: x0 not a 2-D floating tensor, idx of the wrong shape, or a bad cfg.
 
     Algorithm per sample (as ``torch.optim.LBFGS`` with ``lr = 1``): first direction ``-g`` with
-    step ``min(1, 1/|g|_1)``, later the two-loop direction with ``gamma = s'y / y'y`` and step 1;
-    a pair is stored only when ``y's > 1e-10``. Host syncs: one ``nonzero`` per iteration to
-    compact the active rows, plus one per line-search round.
+    step ``min(1, 1/|g|_1)``, later the L-BFGS direction with ``gamma = s'y / y'y`` and step 1;
+    a pair is stored only when ``y's > 1e-10`` (details: :func:`_lbfgs_armijo`). Host syncs: two
+    per round (the working set and whether every sample stepped).
     """
     idx = _check(x0, cfg, idx)
     return _lbfgs_armijo(fun, x0, cfg, idx)
@@ -331,7 +308,6 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
     b = keep.numel()
     S = x.new_zeros(b, m, n)
     Y = x.new_zeros(b, m, n)
-    rho = x.new_zeros(b, m)
     count = torch.zeros(b, dtype=torch.long, device=dev)
     h_diag = x.new_ones(b)
     its = torch.zeros(b, dtype=torch.long, device=dev)
@@ -357,7 +333,7 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
             t = (1.0 / g.abs().sum(-1)).clamp(max=1.0)
             gtd = _dot(g, d)
         else:
-            d_new = _two_loop(g, S, Y, rho, count, h_diag, slots=rounds)
+            d_new = _direction(g, S, Y, count, h_diag, slots=rounds)
             if all_new:
                 d, t, gtd = d_new, torch.ones_like(t), _dot(g, d_new)
             else:
@@ -402,7 +378,6 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         upd = ok & (ys > 1e-10)
         S = _sel(upd, torch.cat([S[:, 1:], s.unsqueeze(1)], 1), S)
         Y = _sel(upd, torch.cat([Y[:, 1:], y.unsqueeze(1)], 1), Y)
-        rho = _sel(upd, torch.cat([rho[:, 1:], (1.0 / ys).unsqueeze(1)], 1), rho)
         count = torch.where(upd, (count + 1).clamp(max=m), count)
         h_diag = torch.where(upd, ys / _dot(y, y), h_diag)
         f_prev = f
@@ -441,8 +416,8 @@ def _lbfgs_armijo(fun: Objective, x0: Tensor, cfg: LBFGSCfg, idx: Tensor) -> LBF
         out_conv.index_copy_(0, at, conv.index_select(0, gone))
         b = keep.numel()
         pos, sid, x, f, g, d, t, gtd = (v.index_select(0, keep) for v in (pos, sid, x, f, g, d, t, gtd))
-        S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir, zero_l = (
-            v.index_select(0, keep) for v in (S, Y, rho, count, h_diag, its, ls, ex, ne, new_dir, zero_l))
+        S, Y, count, h_diag, its, ls, ex, ne, new_dir, zero_l = (
+            v.index_select(0, keep) for v in (S, Y, count, h_diag, its, ls, ex, ne, new_dir, zero_l))
         has_acc, x_acc, f_acc, g_acc = (v.index_select(0, keep) for v in (has_acc, x_acc, f_acc, g_acc))
         all_new = all_new or bool(new_dir.all())
 
