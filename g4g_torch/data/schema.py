@@ -140,9 +140,9 @@ def grasp_arrays(result, hand, obj, cfg, *, version: str = "", source: str = "gr
     nan = np.full((B, 7 + M), np.nan)
     solver = asdict(cfg)
     solver.pop("threads", None)  # speed only: files of the same solve are the same whatever the threads
-    n_int = 0  # the solver draws surface points only; older files may hold interior ones (draw_clouds)
-    draw, first = _points_draw(result, obj, n_int, grasp_start)
-    store_points = bool(store_points) or draw == "stored"  # clouds no draw reproduces are kept
+    # the solver draws grasp k's cloud from its own generator (game.init.grasp_clouds, surface
+    # points only); older files may hold a batch draw or interior points (draw_clouds)
+    draw, first, n_int = "per_grasp", int(result.first_index), 0
     a = {
         "format": np.array(FORMAT), "version": np.array(str(version)), "source": np.array(source),
         "method": np.array(str(cfg.method)), "config_json": np.array(json.dumps(solver, sort_keys=True, default=str)),
@@ -695,36 +695,10 @@ def draw_clouds(obj, num_points: int, num_interior: int, seed: int, batch: int, 
         g = torch.Generator().manual_seed(int(seed))
         return obj.sample_cloud(n_surf, int(num_interior), generator=g, batch=int(batch), dtype=dtype)
     if draw == "per_grasp":
-        from g4g_torch.game.init import grasp_generator
+        from g4g_torch.game.init import grasp_clouds
 
-        gens = [grasp_generator(int(seed), int(first_index) + k) for k in range(int(batch))]
-        return torch.stack([obj.sample_cloud(n_surf, int(num_interior), generator=g, dtype=dtype) for g in gens])
+        return grasp_clouds(obj, n_surf, seed, first_index, batch, int(num_interior), dtype=dtype)[0]
     raise ValueError(f"points_draw {draw!r}: clouds are redrawn with 'batch' or 'per_grasp'")
-
-
-def _points_draw(result, obj, num_interior: int, grasp_start: int) -> Tuple[str, int]:
-    """Which draw reproduces ``result.object_points`` bit for bit: (points_draw, points_first_index);
-    ("stored", 0) when none does (the file then stores the clouds)."""
-    import torch
-
-    pts = result.object_points.detach().cpu()
-    B, N = int(pts.shape[0]), int(pts.shape[1])
-    cands = []
-    try:
-        from g4g_torch.game.init import grasp_generator  # noqa: F401
-
-        cands += [("per_grasp", int(grasp_start)), ("per_grasp", 0)]
-    except ImportError:  # pragma: no cover - a solver without per-grasp generators
-        pass
-    cands.append(("batch", 0))
-    for draw, first in dict.fromkeys(cands):
-        try:
-            again = draw_clouds(obj, N, num_interior, result.points_seed, B, draw, first, dtype=pts.dtype)
-        except Exception:
-            continue
-        if again.shape == pts.shape and torch.equal(again, pts):
-            return draw, first
-    return "stored", 0
 
 
 def clouds_of(data: Dict[str, np.ndarray], obj, dtype=None, file=None):

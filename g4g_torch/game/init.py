@@ -24,7 +24,7 @@ from torch import Tensor
 from g4g_torch.hand.model import HandModel
 from g4g_torch.util.se3 import so3_exp
 
-__all__ = ["InitSettings", "grasp_seed", "grasp_generator", "init_noise", "initial_poses", "back_off"]
+__all__ = ["InitSettings", "grasp_seed", "grasp_generator", "grasp_clouds", "init_noise", "initial_poses", "back_off"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,20 @@ def grasp_seed(seed: int, index: int) -> int:
 def grasp_generator(seed: int, index: int) -> torch.Generator:
     """A CPU generator seeded with :func:`grasp_seed` (seed, index)."""
     return torch.Generator().manual_seed(grasp_seed(seed, index))
+
+
+def grasp_clouds(obj, num_points: int, seed: int, first_index: int, num: int, num_interior: int = 0,
+                 dtype=torch.float32, return_normals: bool = False):
+    """The clouds of grasps ``first_index .. first_index + num - 1`` of ``seed``: (num, N, 3),
+    each drawn by :meth:`ObjectModel.sample_cloud` from its grasp's own generator, and the
+    generators (for the grasps' other draws, :func:`init_noise`). With ``return_normals`` the
+    clouds are (points, normals) pairs of (num, N, 3)."""
+    gens = [grasp_generator(int(seed), int(first_index) + k) for k in range(int(num))]
+    clouds = [obj.sample_cloud(int(num_points), int(num_interior), generator=g, dtype=dtype,
+                               return_normals=return_normals) for g in gens]
+    if return_normals:
+        return (torch.stack([c[0] for c in clouds]), torch.stack([c[1] for c in clouds])), gens
+    return torch.stack(clouds), gens
 
 
 def init_noise(generators: Sequence[torch.Generator], settings: InitSettings) -> Dict[str, Tensor]:

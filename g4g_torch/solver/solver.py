@@ -15,7 +15,7 @@ import torch
 
 from g4g_torch.hand.model import HandModel
 from g4g_torch.game.ibr import STATUS_NAMES, IBRSettings, ibr
-from g4g_torch.game.init import InitSettings, back_off, grasp_generator, init_noise, initial_poses, rotation_window
+from g4g_torch.game.init import InitSettings, back_off, grasp_clouds, init_noise, initial_poses, rotation_window
 from g4g_torch.objects import ObjectModel
 from g4g_torch.game.players import Player1, Player2, RobotState
 from g4g_torch.util.runtime import tune_malloc
@@ -80,15 +80,13 @@ class GraspSolver:
         depend on the batch size."""
         cfg, hand = self.cfg, self.hand
         dt, dev = self.dtype, self.device
-        gens = [grasp_generator(int(seed), int(first_index) + k) for k in range(num_grasps)]
-        clouds = [obj.sample_cloud(cfg.num_points, generator=g, dtype=dt,
-                                   return_normals=with_normals) for g in gens]
+        clouds, gens = grasp_clouds(obj, cfg.num_points, seed, first_index, num_grasps, dtype=dt,
+                                    return_normals=with_normals)
         normals = None
         if with_normals:
-            points = torch.stack([c[0] for c in clouds]).to(dev)
-            normals = torch.stack([c[1] for c in clouds]).to(dev)
+            points, normals = clouds[0].to(dev), clouds[1].to(dev)
         else:
-            points = torch.stack(clouds).to(dev)
+            points = clouds.to(dev)
         centre, axes = obj.pca_frame()
         centre = centre.to(dtype=dt, device=dev)
         axes = axes.to(dtype=dt, device=dev)
