@@ -6,8 +6,8 @@ into ``OUT/runs/<hand>/<variant>/seed_<S>/``: resumable (a rerun continues where
 refuses another configuration), shardable (``--shard I/N`` in N processes, then ``--report-only``),
 each grasp labelled by the disturbance test of :mod:`g4g_torch.sim.evaluate` under both protocols
 ('dro': D(R,O)'s; 'strict') unless ``--no-sim``, and by the firm-grasp certificate with
-``--certify-starts S``. Chunk c of object o is solved from a seed of (seed, o, c) alone, so every
-hand and variant starts that chunk from the same clouds and poses.
+``--certify-starts S``. Grasp k of object o is drawn from a seed of (seed, o) and k alone, so every
+hand and variant starts that grasp from the same cloud and pose.
 
 The report (``OUT/compare.json``, ``OUT/compare.md``) gives per hand and variant the grasps,
 statuses, success rates, SRWP (the paper's: the share of objects on which a variant has the

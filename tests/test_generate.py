@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from g4g_torch.data.generate import (FORMAT, TIMING_KEYS, GenerateConfig, ResumeError, chunk_files, chunk_seed, object_seed, generate,
+from g4g_torch.data.generate import (FORMAT, TIMING_KEYS, GenerateConfig, ResumeError, chunk_files, object_seed, generate,
                                 read_chunk, resolve_objects, shard_units, work_units)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -74,7 +74,7 @@ def test_run_writes_self_describing_chunks(base_run):
     assert np.allclose(np.linalg.norm(d["qpos"][:, 3:7], axis=1), 1.0)
     assert str(d["object_id"]) == "cylinder_can" and str(d["object_path"]) == ""
     assert float(d["object_scale"]) == 1.0 and np.array_equal(d["object_pose"], np.eye(4))
-    assert int(d["points_seed"]) == chunk_seed(0, "cylinder_can", 1) and int(d["num_points"]) == 32
+    assert int(d["points_seed"]) == object_seed(0, "cylinder_can") and int(d["num_points"]) == 32
     for k in ("status", "rounds", "escape", "J", "violation_nominal"):
         assert d[k].shape == (1,), k
     assert list(d["status"]) == ["player1"] and np.isnan(d["escape"]).all()  # player1 plays no Player 2
@@ -110,7 +110,7 @@ def test_chunk_seeds_do_not_depend_on_run_order():
     assert all(by_key[(objs_rev[x.obj].id, x.chunk)] == x.seed for x in work_units(objs_rev, 5, 2, seed=7))
     # one seed per object (a grasp is grasp k of its object's seed, whatever its chunk), distinct
     # across objects and run seeds
-    assert len(set(by_key.values())) == 2 and chunk_seed(8, "cube_small", 0) != chunk_seed(7, "cube_small", 0)
+    assert len(set(by_key.values())) == 2 and object_seed(8, "cube_small") != object_seed(7, "cube_small")
     assert {x.seed for x in u if x.obj == 0} == {object_seed(7, objs[0].id)}
     for n in (1, 2, 4, 6, 9):
         parts = [shard_units(u, i, n) for i in range(n)]

@@ -41,7 +41,7 @@ from g4g_torch.data.schema import (EXTENSIONS as _EXT, FORMAT, TIMING_KEYS, chun
 from g4g_torch.util.files import atomic_json, stale_temporaries
 
 __all__ = ["FORMAT", "GenerateConfig", "ObjectSpec", "WorkUnit", "GenerateResult", "resolve_objects",
-           "work_units", "shard_units", "object_seed", "chunk_seed", "chunk_path", "generate", "write_chunk", "read_chunk",
+           "work_units", "shard_units", "object_seed", "chunk_path", "generate", "write_chunk", "read_chunk",
            "chunk_files", "TIMING_KEYS", "ResumeError"]
 
 #: the format of a run's config.json and manifest (its chunks are :data:`FORMAT` grasp files)
@@ -313,16 +313,11 @@ def object_seed(seed: int, object_id: str) -> int:
     return int(h[:15], 16)
 
 
-def chunk_seed(seed: int, object_id: str, chunk: int) -> int:
-    """The seed of a chunk's grasps: :func:`object_seed` (the chunk index no longer enters)."""
-    return object_seed(seed, object_id)
-
-
 def work_units(objects: Sequence[ObjectSpec], grasps_per_object: int, batch_size: int, seed: int) -> List[WorkUnit]:
     """All (object, chunk) units, ordered by object then chunk."""
     n_chunks = -(-grasps_per_object // batch_size)
     return [WorkUnit(i, c, c * batch_size, min(batch_size, grasps_per_object - c * batch_size),
-                     chunk_seed(seed, o.id, c))
+                     object_seed(seed, o.id))
             for i, o in enumerate(objects) for c in range(n_chunks)]
 
 

@@ -112,13 +112,7 @@ class GraspSolver:
         only, not on how many others share the call (with ``inner_solver='batched'``)."""
         if num_grasps < 1:
             raise ValueError(f"num_grasps must be >= 1, got {num_grasps}")
-        threads = torch.get_num_threads()
-        if self.cfg.threads is not None:
-            torch.set_num_threads(int(self.cfg.threads))
-        try:
-            return self._solve(obj, num_grasps, seed, on_round, first_index)
-        finally:
-            torch.set_num_threads(threads)
+        return self.solve_units([(obj, seed, first_index, num_grasps)], on_round)[0]
 
     def solve_units(self, units: Sequence[Tuple[ObjectModel, int, int, int]],
                     on_round: Optional[Callable[[int, Dict], None]] = None) -> List[GraspResult]:
@@ -139,9 +133,6 @@ class GraspSolver:
             return self._solve_units(units, on_round)
         finally:
             torch.set_num_threads(threads)
-
-    def _solve(self, obj, num_grasps, seed, on_round, first_index=0) -> GraspResult:
-        return self._solve_units([(obj, seed, first_index, num_grasps)], on_round)[0]
 
     def _solve_units(self, units, on_round) -> List[GraspResult]:
         t0 = time.perf_counter()
