@@ -63,3 +63,31 @@ def test_bench_fk_tool():
     bad = subprocess.run([sys.executable, str(REPO / "tools" / "bench_fk.py"), "--robots", "nohand"],
                          capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "nohand" in bad.stderr
+
+
+def _tool(name, *args):
+    return subprocess.run([sys.executable, str(REPO / "tools" / name), *args], capture_output=True, text=True,
+                          timeout=600, cwd=str(REPO))
+
+
+@pytest.mark.slow
+def test_engine_tools():
+    """bench_engine, bench_generate and engine_probe run at tiny sizes and report what they measured."""
+    import json
+
+    r = _tool("bench_engine.py", "--robots", "barrett", "--batches", "1", "--method", "player1", "--json")
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)["rows"]
+    assert {row["inner"] for row in rows} == {"batched", "torch"} and all(row["seconds_per_grasp"] > 0 for row in rows)
+    r = _tool("bench_generate.py", "--objects", "cube_small", "--grasps-per-object", "2", "--batch-size", "1",
+              "--solve-batches", "2", "--json")
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)["rows"]
+    assert [row["packed"] for row in rows] == [False, True] and all(row["grasps"] == 2 for row in rows)
+    r = _tool("engine_probe.py", "profile", "--method", "player1", "--batch", "1")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["evaluations"] > 0 and d["ms_per_evaluation"] > 0
+    assert _tool("engine_probe.py", "profile", "--batch", "0").returncode == 2
+    assert _tool("bench_engine.py", "--batches", "x").returncode == 2
+    assert _tool("bench_generate.py", "--solve-batches", "0").returncode == 2
