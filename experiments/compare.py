@@ -330,7 +330,8 @@ def markdown(rep):
                 cells += [f"{st['escape_normalised_median']:.3f}",
                           _diff(st, "certificate_escape_normalised", 1.0, "{:+.3f}"),
                           _pct(st["firm_fraction"]), _pct(st["corner_fraction"])]
-            cells.append(f"{st['seconds_per_grasp']:.2f}")
+            spg = st["seconds_per_grasp"]
+            cells.append("" if spg is None else f"{spg:.2f}")
             lines.append("| " + " | ".join(cells) + " |")
     if rep["failed_objects"]:
         lines += ["", "Objects skipped:"] + [f"- {f['hand']} {f['variant']} seed {f['seed']}: {f['id']}: {f['error']}"

@@ -247,6 +247,32 @@ def test_fitted_shipped_hands_cover_and_touch_as_well_as_the_shipped_configs(nam
     assert af["max_reach_m"] <= 0.002, af  # the fitted contacts touch within 2 mm
     assert all(r["inside"] for r in af["per_contact"])
 
+    # what the simulated test holds, the thumb's start and the palm point, against the shipped
+    # configs: D(R,O)'s held joints (it squeezes ShadowHand's knuckle abduction, which the fitter
+    # holds, as it does every other hand's), the official code's opposed thumb, and the official
+    # code's centring of the hand on its contacts (the shipped ShadowHand config departs from it)
+    import numpy as np
+    import torch
+
+    fc, sc = fitted.config, shipped.config
+    if name == "shadow":
+        assert set(sc.spread_joints) <= set(fc.spread_joints)
+        assert {"rh_FFJ4", "rh_MFJ4", "rh_RFJ4", "rh_LFJ4"} <= set(fc.spread_joints)
+    else:
+        assert set(fc.spread_joints) == set(sc.spread_joints), (fc.spread_joints, sc.spread_joints)
+    thumb = {"allegro": "thj0", "leap": "th_cmc", "shadow": "rh_THJ4"}.get(name)
+    if thumb is not None:
+        assert abs(fc.init.joints[thumb] - sc.init.joints[thumb]) < 0.3, (thumb, fc.init.joints[thumb])
+    if name != "shadow":
+        gaps = []
+        for hm in (fitted, shipped):
+            R, p = hm.palm_pose()
+            a = R[0] @ torch.as_tensor(hm.config.palm.approach_vector(), dtype=R.dtype)
+            gaps.append((p[0].numpy(), a.numpy()))
+        d = gaps[0][0] - gaps[1][0]
+        a = gaps[1][1]
+        assert np.linalg.norm(d - (d @ a) * a) < 0.012, d  # across the palm face
+
 
 def _reference_models():
     from g4g_torch.hand.registry import reference_dir

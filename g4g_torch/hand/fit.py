@@ -10,8 +10,13 @@ From an MJCF or URDF file alone this derives a complete ``config.yaml`` (schema:
   pad, the inner side of the distal link towards which the finger curls, with r' reaching
   :data:`CONTACT_REACH` beyond the pad, and a palm touch point on the palm face;
 - self-collision exclusions for nearby links whose primitives overlap at rest;
-- the palm frame, its approach axis (the palm normal, towards where the fingers curl) and
-  initial joint angles (flexion joints a fifth of the way closed).
+- the palm frame, its approach axis (the palm normal, towards where the fingers curl), the
+  palm point that initialisation sets in front of the object (the centre of the contacts'
+  bounding box at the init angles, on the palm face, as the official code centres its hand);
+- spread joints (per finger, the most distal hinge whose axis lies across the finger's last
+  joint's; with the joints above the palm, held by the simulated controller) and initial
+  joint angles: flexion joints a fifth of the way closed, a thumb's other across joints
+  (opposition) where its pad faces the other fingertips best.
 
 The result is written atomically with comments, validated with the config loader, and comes
 with a list of what the user should look at. Geometry helpers here also serve
@@ -682,7 +687,7 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(meshes) + 4, desc=f"fit {model_path.name}", unit="step", dynamic_ncols=True,
+        bar = tqdm(total=len(meshes) + 5, desc=f"fit {model_path.name}", unit="step", dynamic_ncols=True,
                    leave=False)
 
     def step(msg=""):
@@ -835,29 +840,78 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     n_ax = _axis_vec(approach)
     step("palm normal")
 
-    # --- joint classification: spread joints have axes along the palm normal
-    spread, flex = [], []
-    last_joints = {ti["driver"][0] for ti in tipinfo.values() if ti["driver"] is not None}
+    # --- joint classification, per finger (the hinges between the palm and a fingertip): its
+    # flexion joints turn about axes parallel to its last joint's; the most distal joint whose axis
+    # lies across that one spreads the finger (abduction); a thumb has more such joints, and those
+    # nearer the palm turn it into opposition. Joints above the palm (a wrist) are held as well.
     palm_chain = set(chain(palm))
+
+    def hinges(b: str) -> List[int]:
+        i = kin.bid[b]
+        return [int(j) for j in range(int(m.body_jntadr[i]), int(m.body_jntadr[i] + m.body_jntnum[i]))
+                if int(m.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_HINGE)]
+
+    def axis0(j: int) -> np.ndarray:
+        jb = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.jnt_bodyid[j]))
+        a = P0[jb][0] @ m.jnt_axis[j]
+        return a / (np.linalg.norm(a) or 1.0)
+
+    spread_idx, oppose = set(), {}
+    for t, ti in tipinfo.items():
+        js, k = [], t  # the finger's hinges, distal first
+        while k is not None and k not in palm_chain:
+            js += [j for j in reversed(hinges(k)) if joint_driver(j) is not None]
+            k = tree.body_parent[k]
+        if not js:
+            continue
+        a_last = axis0(js[0])
+        across = [joint_driver(j)[0] for j in js if abs(float(axis0(j) @ a_last)) < 0.3]
+        across = list(dict.fromkeys(across))
+        if across:
+            spread_idx.add(across[0])
+            if len(across) > 1:
+                oppose[t] = across[1:]
+    spread, flex = [], []
     for i, jn in enumerate(act):
         j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, jn)
         jb = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.jnt_bodyid[j]))
-        if jb in palm_chain:  # wrist and arm joints above the palm
-            spread.append(jn)
-            continue
-        ax = Rp.T @ (P0[jb][0] @ m.jnt_axis[j])
-        if i in last_joints:  # a finger's last joint always flexes it
-            flex.append(jn)
-        elif abs(float(ax @ n_palm)) > 0.7:
-            spread.append(jn)
-        else:
-            flex.append(jn)
+        (spread if jb in palm_chain or i in spread_idx else flex).append(jn)
     q_init = q0.copy()
     for jn in flex:
         i = aidx[jn]
         s = close_sign(i)
         span = (hi[i] - q0[i]) if s > 0 else (q0[i] - lo[i])
         q_init[i] = q0[i] + s * 0.2 * span
+
+    # a thumb's opposition joints: the angles (on a grid over their ranges) at which its pad
+    # faces the other fingers' pads best (normals opposed), the thumb kept in front of the palm
+    front = float((S[palm] @ n_ax).max()) if palm in S else 0.0  # the palm face, along its normal
+
+    def facing(t: str, q: np.ndarray) -> float:
+        Pq = kin.poses(q)
+        if float(to_body(palm, to_base(t, tipinfo[t]["end"], Pq), Pq) @ n_ax) < front:
+            return -2.0  # behind the palm face
+        n_o = [Pq[o][0] @ tipinfo[o]["n"] for o in tipinfo if o != t]
+        if not n_o:
+            return 0.0
+        n_o = np.mean(n_o, 0)
+        return -float((Pq[t][0] @ tipinfo[t]["n"]) @ n_o) / (np.linalg.norm(n_o) or 1.0)
+
+    opposed = []
+    for t, idx in oppose.items():
+        idx = idx[:2]
+        grids = [np.linspace(lo[i], hi[i], 9) for i in idx]
+        best, best_q = facing(t, q_init), None
+        for vals in np.array(np.meshgrid(*grids, indexing="ij")).reshape(len(idx), -1).T:
+            q = q_init.copy()
+            q[idx] = vals
+            f = facing(t, q)
+            if f > best + 1e-6:
+                best, best_q = f, q
+        if best_q is not None:
+            q_init = best_q
+            opposed += [act[i] for i in idx]
+    step("joints")
 
     # --- per body: chain links get a segment ellipsoid (foci at the link's end points) with a
     # sphere at each end; the palm and other branching bodies get enclosing spheroids; whatever a
@@ -965,6 +1019,14 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     dpalm = surf_dist(palm, touch)
     contacts.append((palm, touch, _ceil(dpalm + CONTACT_REACH, 5e-5), "palm touch point"))
 
+    # --- the palm point that initialisation sets in front of the object: the centre of the
+    # contacts' bounding box at the init angles (as the official code centres its hand), moved
+    # along the palm normal onto the palm face
+    Pi = kin.poses(q_init)
+    cw = np.array([to_body(palm, to_base(c[0], c[1], Pi), Pi) for c in contacts])
+    centre = 0.5 * (cw.min(0) + cw.max(0))
+    palm_point = centre - n_ax * float((centre - face) @ n_ax)
+
     # --- palm axes: approach = palm normal on PCA 3, finger direction on PCA 2
     g = np.zeros(3)
     for t, ti in tipinfo.items():
@@ -977,7 +1039,6 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     step("palm frame")
 
     # --- self-collision exclusions: bodies close in the tree whose primitives overlap at rest
-    Pi = kin.poses(q_init)
 
     def tree_dist(a: str, b: str) -> int:
         ca, cb = chain(a), chain(b)
@@ -1025,13 +1086,13 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
         "ellipsoids": [{"frames": [e[0], e[0]], "offsets": [_r(e[1]), _r(e[2])], "radius": e[3]} for e in ellipsoids],
         "contacts": [{"frame": c[0], "offset": _r(c[1]), "radius": c[2]} for c in contacts],
         "self_collision": {"exclude": sorted([sorted(p) for p in excl])},
-        "palm": {"frame": palm, "offset": _r(face), "axes": [a1, a2, approach], "approach": approach},
+        "palm": {"frame": palm, "offset": _r(palm_point), "axes": [a1, a2, approach], "approach": approach},
         "init": {"joints": {jn: round(float(q_init[aidx[jn]]), 4) for jn in act
                             if abs(q_init[aidx[jn]] - q0[aidx[jn]]) > 1e-9},
                  "rotation_window": 3.14159265, "translation_window": 0.05, "standoff": 0.01},
         "spread_joints": spread,
     }
-    text = _render(doc, spheres, ellipsoids, contacts, model_path.name, ang, ang2)
+    text = _render(doc, spheres, ellipsoids, contacts, model_path.name, ang, ang2, opposed)
     atomic_text(out, text)
     if bar is not None:
         bar.close()
@@ -1048,7 +1109,9 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
         + ("; the palm frame is not aligned with the palm normal, consider a site on the palm" if ang > 0.35 else ""),
         f"palm axes {[a1, a2, approach]}: across the palm, finger direction, palm normal (PCA 1, 2, 3)",
         f"init joints: flexion joints a fifth of the way closed; spread joints (left at rest, and held by "
-        f"the simulated controller): {', '.join(spread) or 'none'}",
+        f"the simulated controller): {', '.join(spread) or 'none'}"
+        + (f"; opposition joints, set where the thumb's pad faces the other fingertips: {', '.join(opposed)}"
+           if opposed else ""),
         f"{len(spheres)} spheres, {len(ellipsoids)} ellipsoids, {len(contacts)} contact points, "
         f"{len(excl)} self-collision exclusions",
         f"run: g4g robots check {out}   and look at it: g4g robots show {out} --out hand.png",
@@ -1069,7 +1132,8 @@ def _flow(v) -> str:
     return text
 
 
-def _render(doc: dict, spheres, ellipsoids, contacts, model_name: str, ang: float, ang2: float) -> str:
+def _render(doc: dict, spheres, ellipsoids, contacts, model_name: str, ang: float, ang2: float,
+            opposed: Sequence[str] = ()) -> str:
     """The commented YAML text of a fitted config."""
     L = [f"# Point set fitted by `g4g robots fit {model_name}` to the model's collision geometry.",
          "# Schema: robots/README.md (installed as g4g_torch/robots/README.md). Check it with",
@@ -1094,13 +1158,14 @@ def _render(doc: dict, spheres, ellipsoids, contacts, model_name: str, ang: floa
     p = doc["palm"]
     L += ["palm:",
           f"  frame: {_flow(p['frame'])}",
-          f"  offset: {_flow(p['offset'])}   # centre of the palm face",
+          f"  offset: {_flow(p['offset'])}   # on the palm face, below the centre of the contacts at init",
           f"  axes: {_flow(p['axes'])}   # across the palm, finger direction, palm normal on PCA 1, 2, 3",
           f"  approach: {_flow(p['approach'])}   # palm normal, towards where the fingers curl "
           f"({math.degrees(ang):.0f} deg off)"]
     i = doc["init"]
     L += ["init:",
-          f"  joints: {_flow(i['joints']) if i['joints'] else '{}'}   # flexion joints a fifth of the way closed",
+          f"  joints: {_flow(i['joints']) if i['joints'] else '{}'}   # flexion joints a fifth of the way closed"
+          + (f"; {', '.join(opposed)} oppose the thumb" if opposed else ""),
           f"  rotation_window: {i['rotation_window']}",
           f"  translation_window: {i['translation_window']}",
           f"  standoff: {i['standoff']}",
