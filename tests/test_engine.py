@@ -16,12 +16,12 @@ from g4g_torch.solver import GraspSolver, GraspSolverCfg
 REPO = Path(__file__).resolve().parents[1]
 
 
-def test_torch_is_the_default_and_batched_is_selectable():
+def test_batched_is_the_default_and_torch_is_selectable():
     cfg = GraspSolverCfg()
-    assert cfg.inner_solver == "torch"
-    assert cfg.p1_settings().inner == "torch" and cfg.p2_settings().inner == "torch"
-    b = GraspSolverCfg(inner_solver="batched")
-    assert b.p1_settings().inner == "batched" and b.p2_settings().inner == "batched"
+    assert cfg.inner_solver == "batched"
+    assert cfg.p1_settings().inner == "batched" and cfg.p2_settings().inner == "batched"
+    b = GraspSolverCfg(inner_solver="torch")
+    assert b.p1_settings().inner == "torch" and b.p2_settings().inner == "torch"
     with pytest.raises(ValueError, match="inner_solver.*'newton'"):
         GraspSolver("barrett", GraspSolverCfg(inner_solver="newton"))
 

@@ -327,7 +327,8 @@ def test_resume_refuses_a_run_of_the_old_chunk_format(base_run, tmp_path):
 
 def test_solve_batch_needs_the_batched_inner_solver():
     with pytest.raises(ValueError, match="inner_solver='batched'"):
-        GenerateConfig(robot="barrett", solve_batch=64)
+        GenerateConfig(robot="barrett", solve_batch=64, solver={"inner_solver": "torch"})
     with pytest.raises(ValueError, match="solve_batch must be None or a positive int"):
-        GenerateConfig(robot="barrett", solve_batch=0, solver={"inner_solver": "batched"})
+        GenerateConfig(robot="barrett", solve_batch=0)
+    assert GenerateConfig(robot="barrett", solve_batch=64).solve_batch == 64  # the default solver
     assert GenerateConfig(robot="barrett", solve_batch=64, solver={"inner_solver": "batched"}).solve_batch == 64

@@ -209,10 +209,13 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
     penalties; the answer is kept only where it penetrates less, the others are untouched.
 
     The scene: allegro on the sphere, seed 6, where the paper's schedule lets links thread
-    through the sparse cloud while rho is still 1 and stay there (2 of the 6 starts)."""
+    through the sparse cloud while rho is still 1 and stay there (2 of the 6 starts) with the
+    shared torch.optim.LBFGS; the per-grasp solver ends none of them inside, so the scene uses
+    the former (the rescue does not depend on the inner solver)."""
     sphere = ObjectModel.builtin("sphere")
-    plain = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6, p1_rescue_scale=None))
-    rescue = GraspSolver("allegro", GraspSolverCfg(method="player1", W1=6, p1_rescue_scale=10.0))
+    kw = dict(method="player1", W1=6, inner_solver="torch")
+    plain = GraspSolver("allegro", GraspSolverCfg(p1_rescue_scale=None, **kw))
+    rescue = GraspSolver("allegro", GraspSolverCfg(p1_rescue_scale=10.0, **kw))
     points, centre, state, omega0 = plain.prepare(sphere, 6, seed=6)
     a = plain.player1.solve(state, omega0, points, centre, None)
     b = rescue.player1.solve(state, omega0, points, centre, None)

@@ -365,15 +365,23 @@ def test_player2_sparse_violation_equals_dense(with_floor):
     assert torch.allclose(out[0][1], out[1][1], rtol=1e-9, atol=1e-12)
 
 
-def test_player2_sparse_equals_dense():
+@pytest.mark.parametrize("inner", ["torch", "batched"])
+def test_player2_sparse_equals_dense(inner):
+    """With torch.optim.LBFGS the sparse inner solves take the dense ones' path. The per-grasp
+    solver's line search tries steps that cross pairs the sparse solve does not see, so its two
+    paths part and end at two escapes through the open face whose lengths differ by under 1 %."""
     ps = cage(open_face=(0, 1.0))
     pts = cube_grid()[None]
     res = []
     for sparse in (True, False):  # sparse: the inner solves see the violated pairs only
-        p2 = Player2(EPS, ALSettings(), starts=6, sparse=sparse)
+        p2 = Player2(EPS, ALSettings(inner=inner), starts=6, sparse=sparse)
         res.append(p2.solve(None, ps, pts, torch.zeros(1, 3, dtype=DT)))
-    assert bool(res[0].feasible[0]) and float(res[0].delta[0, 3]) > 3e-3  # out through +x
-    assert torch.allclose(res[0].delta, res[1].delta, atol=1e-9)
+    for r in res:
+        assert bool(r.feasible[0]) and float(r.delta[0, 3]) > 3e-3  # out through +x
+    if inner == "torch":
+        assert torch.allclose(res[0].delta, res[1].delta, atol=1e-9)
+    else:
+        assert abs(float(res[0].norm[0]) / float(res[1].norm[0]) - 1) < 0.02
 
 
 def test_restricted_escape_min_is_conservative(barrett):

@@ -71,8 +71,8 @@ def register(subparsers):
     p.add_argument("--solve-batch", type=int, default=None, metavar="N",
                    help="grasps solved at once across objects (chunks stay --batch-size): the game "
                         "runs on N slots, a finished grasp's slot taking the next one; Player1 packs "
-                        "chunks into solves of at most N. Needs --solver inner_solver=batched, with "
-                        "which the data do not depend on it")
+                        "chunks into solves of at most N. Needs the default inner solver (not --solver "
+                        "inner_solver=torch), with which the data do not depend on it")
     p.add_argument("--label-sim", action="store_true", help="label each grasp by simulation (g4g_torch.sim.evaluate)")
     p.add_argument("--sim", action="append", metavar="KEY=VALUE", help="a SimConfig field (repeatable)")
     p.add_argument("--seed", type=int, default=0)

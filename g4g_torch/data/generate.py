@@ -116,7 +116,7 @@ class GenerateConfig:
         if self.solve_batch is not None and (isinstance(self.solve_batch, bool) or not isinstance(
                 self.solve_batch, (int, np.integer)) or self.solve_batch < 1):
             raise ValueError(f"solve_batch must be None or a positive int, got {self.solve_batch!r}")
-        if self.solve_batch is not None and self.solver.get("inner_solver") != "batched":
+        if self.solve_batch is not None and self.solver.get("inner_solver", "batched") != "batched":
             raise ValueError(f"solve_batch={self.solve_batch} needs solver option inner_solver='batched' "
                              "(--solver inner_solver=batched): with the shared torch.optim.LBFGS a grasp depends "
                              "on the chunks that share its solve, so the data would change with the run's order, "

@@ -4,12 +4,11 @@ Per-sample state is kept here: the multipliers ``mu`` (B, P), the penalties ``rh
 convergence masks and the last iterate of each sample. The inner solver is
 ``settings.inner``:
 
-- ``"torch"`` (the default): the design's reference, one ``torch.optim.LBFGS`` over the summed
-  objective of the batch (one line search, one curvature history and one stop test shared by
-  all samples);
-- ``"batched"``: :func:`g4g_torch.optim.batched_lbfgs`, one L-BFGS per sample with its own
-  history, line search and stop test, so a sample's answer does not depend on the other
-  samples of its batch.
+- ``"batched"`` (the default): :func:`g4g_torch.optim.batched_lbfgs`, one L-BFGS per sample
+  with its own history, line search and stop test, so a sample's answer does not depend on the
+  other samples of its batch;
+- ``"torch"``: the design's reference, one ``torch.optim.LBFGS`` over the summed objective of
+  the batch (one line search, one curvature history and one stop test shared by all samples).
 
 For inequality constraints ``C(w) <= 0`` the caller supplies ``g = max(C, 0)`` (B, P), and
 
@@ -44,7 +43,7 @@ class ALSettings:
     rho_factor: float = 10.0  #: penalty growth per outer step
     rho_max: float = 1e8  #: numerical cap on the penalty
     inner_iters: int = 30  #: L-BFGS iterations per inner solve
-    inner: str = "torch"  #: inner solver: 'torch' (torch.optim.LBFGS) or 'batched' (per-sample L-BFGS)
+    inner: str = "batched"  #: inner solver: 'batched' (per-sample L-BFGS) or 'torch' (torch.optim.LBFGS)
     history_size: int = 10  #: L-BFGS memory
     omega_clip: Optional[float] = 4.0  #: |omega| is clipped to this before each inner solve
     #: (None: never). A squashed variable driven deep into the sigmoid's tail has a vanishing

@@ -32,13 +32,14 @@ class GraspSolverCfg:
     rho_factor: float = 10.0
     rho_max: float = 1e8
     inner_iters: int = 30  #: L-BFGS iterations per AL step
-    inner_solver: str = "torch"  #: both players' inner solver: 'torch' (torch.optim.LBFGS over the
-    #: batch's summed objective: one line search, history and stop test for the batch) or 'batched'
-    #: (g4g_torch.optim.batched_lbfgs, one L-BFGS per sample: a grasp does not depend on the other
-    #: grasps of its batch, bitwise in float64 with ATEN_CPU_CAPABILITY=default). Measured
-    #: (tools/bench_engine.py, game, cube_small; experiments/engine/): 'batched' at batch 64 is
-    #: 26 / 21 % faster on ShadowHand / LEAP, even on Allegro, 27 % slower on Barrett, and 1.1 to
-    #: 1.7 times slower at batch 1
+    inner_solver: str = "batched"  #: both players' inner solver: 'batched' (the default;
+    #: g4g_torch.optim.batched_lbfgs, one L-BFGS per sample: a grasp does not depend on the other
+    #: grasps of its batch, bitwise in float64 with ATEN_CPU_CAPABILITY=default) or 'torch' (the
+    #: design's reference: torch.optim.LBFGS over the batch's summed objective, one line search,
+    #: history and stop test for the batch). Measured (experiments/engine/): on the validate split,
+    #: 'dro' success within one grasp in 40 of torch's on Barrett, Allegro and ShadowHand and 7.5
+    #: points above on LEAP; at batch 64 26 / 21 % faster on ShadowHand / LEAP, even on Allegro,
+    #: 27 % slower on Barrett (tools/bench_engine.py, game, cube_small)
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
     #: docs/departures.md; measured at commit 15c9398); GraspSolver.cfg holds the value used

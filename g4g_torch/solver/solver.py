@@ -146,7 +146,7 @@ class GraspSolver:
               init=None) -> GraspResult:
         """Synthesise ``num_grasps`` grasps of ``obj``: grasps ``first_index`` ..
         ``first_index + num_grasps - 1`` of ``seed``. A grasp depends on (obj, seed, its index)
-        only, not on how many others share the call (with ``inner_solver='batched'``).
+        only, not on how many others share the call (with the default ``inner_solver='batched'``).
 
         ``init``: warm-start every grasp from this configuration (see :meth:`prepare`), e.g. the
         previous :class:`GraspResult` or the hand's current state in the object's frame."""
@@ -236,7 +236,7 @@ class GraspSolver:
         ``capacity`` slots. When a game ends, its slot takes the next grasp of the queue (units
         are prepared only when the queue reaches them), so the batch never drains while grasps
         wait. ``on_unit(i, result)`` is called as soon as all grasps of unit i have ended (units
-        complete in any order). A grasp is the same as in :meth:`solve` of its unit alone (with
+        complete in any order). A grasp is the same as in :meth:`solve` of its unit alone (with the default
         ``inner_solver='batched'``). A result's ``seconds`` is its grasps' share of the wall time
         (each step's time split evenly over the games it played), its ``log`` is empty.
 
