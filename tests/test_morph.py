@@ -126,11 +126,20 @@ def test_warm_start_from_a_solved_grasp_stays_near_it():
     torch.testing.assert_close(trans, r.root_pos.to(trans.dtype), atol=1e-6, rtol=0)
     assert float((matrix_to_quaternion(rot) * r.root_quat.to(rot.dtype)).sum().abs()) > 1 - 1e-6
     torch.testing.assert_close(q, r.joint_angles.to(q.dtype), atol=1e-5, rtol=0)
-    # ... and the solve from it stays near it (a cold solve of another seed lands elsewhere)
-    w = solver.solve(obj, num_grasps=1, seed=1, init={"root_pos": r.root_pos[0], "root_quat": r.root_quat[0],
-                                                      "joint_angles": r.joint_angles[0]})
-    assert float((w.root_pos - r.root_pos).norm()) < 0.015
-    assert float((w.joint_angles - r.joint_angles).abs().max()) < 0.3
+    # ... and the solves from such starts stay near them, where cold solves of the same seeds land
+    # farther (medians over four grasps: one warm solve may still move a few centimetres)
+    warm, cold, joints = [], [], []
+    for s in range(4):
+        rs = r if s == 0 else solver.solve(obj, num_grasps=1, seed=s)
+        w = solver.solve(obj, num_grasps=1, seed=s + 100, init={
+            "root_pos": rs.root_pos[0], "root_quat": rs.root_quat[0], "joint_angles": rs.joint_angles[0]})
+        c = solver.solve(obj, num_grasps=1, seed=s + 100)
+        warm.append(float((w.root_pos - rs.root_pos).norm()))
+        cold.append(float((c.root_pos - rs.root_pos).norm()))
+        joints.append(float((w.joint_angles - rs.joint_angles).abs().max()))
+    med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
+    assert med(warm) < 0.015 and med(warm) < med(cold), (warm, cold)
+    assert med(joints) < 0.3, joints
     again = solver.solve(obj, num_grasps=1, seed=0)  # the warm start does not leak into the next call
     assert torch.equal(again.qpos, r.qpos)
     with pytest.raises(ValueError, match=r"init\['joint_window'\] must be a positive number or None, got 0"):

@@ -187,7 +187,11 @@ palm:
   axes: [x, z, -y]               # across the palm on PCA 1, finger direction on PCA 2, palm normal on PCA 3
   approach: -y                   # the palm faces -y; the fingers close towards it
 init:
-  joints: {rh_FFJ4: -0.1, rh_FFJ3: 0.3, rh_FFJ2: 0.3, rh_FFJ1: 0.2, rh_MFJ4: 0, rh_MFJ3: 0.3, rh_MFJ2: 0.3, rh_MFJ1: 0.2, rh_RFJ4: -0.1, rh_RFJ3: 0.3, rh_RFJ2: 0.3, rh_RFJ1: 0.2, rh_LFJ5: 0.1, rh_LFJ4: -0.2, rh_LFJ3: 0.3, rh_LFJ2: 0.3, rh_LFJ1: 0.2, rh_THJ5: 0.6, rh_THJ4: 1, rh_THJ3: 0, rh_THJ2: 0, rh_THJ1: 0.2}
+  # as `g4g robots fit` sets them: flexion joints a fifth of the way closed, abduction at rest, the
+  # thumb opposed where its pad faces the other fingers' pads best (THJ4 at its limit, THJ5 0.26);
+  # on the validate split this start held 92.5 % ('dro') where the earlier one (THJ5 0.6, THJ4 1.0,
+  # fingers 0.2 to 0.3, abduction spread) held 70 % (experiments/shadow_init/)
+  joints: {rh_FFJ3: 0.3142, rh_FFJ2: 0.3142, rh_FFJ1: 0.3142, rh_MFJ3: 0.3142, rh_MFJ2: 0.3142, rh_MFJ1: 0.3142, rh_RFJ3: 0.3142, rh_RFJ2: 0.3142, rh_RFJ1: 0.3142, rh_LFJ5: 0.1571, rh_LFJ3: 0.3142, rh_LFJ2: 0.3142, rh_LFJ1: 0.3142, rh_THJ5: 0.2618, rh_THJ4: 1.2217, rh_THJ2: 0.1396, rh_THJ1: 0.3142}
   rotation_window: 3.14159265
   translation_window: 0.05
   standoff: 0.01
