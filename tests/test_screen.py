@@ -143,8 +143,9 @@ def test_margin_must_be_positive():
 
 @pytest.mark.parametrize("robot", ["barrett", "shadow"])
 def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
-    # the nominal pairs, screened from a cache or at every evaluation: the same solve (up to the
-    # order of floating-point sums)
+    # the nominal pairs, screened from a cache or at every evaluation: the same solve, up to the
+    # order of floating-point sums, which a solve's path amplifies (to 2.5e-5 rad on ShadowHand's
+    # mug, seed 1; the terms and gradients themselves agree to rounding: the tests below)
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
@@ -152,8 +153,8 @@ def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
     for margin in (3e-3, None):
         s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", screen_margin=margin, num_points=128, W1=3))
         out.append(s.solve(load_object("mug"), num_grasps=3, seed=1))
-    assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-9)
-    assert torch.allclose(out[0].J, out[1].J, rtol=1e-9)
+    assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-4, rtol=0)
+    assert torch.allclose(out[0].J, out[1].J, rtol=1e-4)
 
 
 def _lrho(f, g):
