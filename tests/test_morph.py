@@ -137,7 +137,8 @@ def test_warm_start_from_a_solved_grasp_stays_near_it():
         warm.append(float((w.root_pos - rs.root_pos).norm()))
         cold.append(float((c.root_pos - rs.root_pos).norm()))
         joints.append(float((w.joint_angles - rs.joint_angles).abs().max()))
-    med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
+    from statistics import median as med
+
     assert med(warm) < 0.015 and med(warm) < med(cold), (warm, cold)
     assert med(joints) < 0.3, joints
     again = solver.solve(obj, num_grasps=1, seed=0)  # the warm start does not leak into the next call

@@ -116,9 +116,11 @@ class GenerateConfig:
         if self.solve_batch is not None and (isinstance(self.solve_batch, bool) or not isinstance(
                 self.solve_batch, (int, np.integer)) or self.solve_batch < 1):
             raise ValueError(f"solve_batch must be None or a positive int, got {self.solve_batch!r}")
-        if self.solve_batch is not None and self.solver.get("inner_solver", "batched") != "batched":
+        from g4g_torch.solver.config import GraspSolverCfg
+
+        if self.solve_batch is not None and self.solver.get("inner_solver", GraspSolverCfg.inner_solver) != "batched":
             raise ValueError(f"solve_batch={self.solve_batch} needs solver option inner_solver='batched' "
-                             "(--solver inner_solver=batched): with the shared torch.optim.LBFGS a grasp depends "
+                             "(the default; drop --solver inner_solver=torch): with the shared torch.optim.LBFGS a grasp depends "
                              "on the chunks that share its solve, so the data would change with the run's order, "
                              "shards and resumes")
 

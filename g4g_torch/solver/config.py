@@ -38,8 +38,8 @@ class GraspSolverCfg:
     #: design's reference: torch.optim.LBFGS over the batch's summed objective, one line search,
     #: history and stop test for the batch). Measured (experiments/engine/): on the validate split,
     #: 'dro' success within one grasp in 40 of torch's on Barrett, Allegro and ShadowHand and 7.5
-    #: points above on LEAP; at batch 64 26 / 21 % faster on ShadowHand / LEAP, even on Allegro,
-    #: 27 % slower on Barrett (tools/bench_engine.py, game, cube_small)
+    #: points above on LEAP; at batch 256 6 to 7 % faster on Allegro / ShadowHand / LEAP, 50 %
+    #: slower on Barrett (tools/bench_engine.py --batches 1,256, game, cube_small)
     p1_inner_iters: Optional[int] = None  #: Player 1's L-BFGS iterations per AL step. None: inner_iters,
     #: capped at the hand config's ``solver.p1_inner_iters`` where it has one (the shipped Allegro: 20;
     #: docs/departures.md; measured at commit 15c9398); GraspSolver.cfg holds the value used
