@@ -52,6 +52,10 @@ def make_parser():
                          f"(default: {DEFAULT_OBJECTS})")
     ap.add_argument("--grasps", type=int, default=10, help="grasps per object, hand and variant")
     ap.add_argument("--batch", type=int, default=None, help="grasps per solve (default: --grasps)")
+    ap.add_argument("--solve-batch", type=int, default=None, metavar="N",
+                    help="solve N grasps at once across objects (g4g generate --solve-batch: continuous "
+                         "batching; the same grasps as without it bitwise in float64 with ATEN_CPU_CAPABILITY=default, "
+                         "else to rounding that the game amplifies)")
     ap.add_argument("--seeds", default="0", help="comma-separated seeds; the solves of all seeds are pooled")
     ap.add_argument("--methods", default="game,player1", help="the methods, each a variant of its own name")
     ap.add_argument("--variant", nargs="+", action="append", default=[], metavar=("NAME", "KEY=VALUE"),
@@ -151,7 +155,8 @@ def run(args, ap, prov):
                                          batch_size=min(args.batch or args.grasps, args.grasps), seed=seed,
                                          method=method, label_sim=not args.no_sim, scale=args.scale, solver=opts,
                                          device=args.device, sim=sim, certify_starts=args.certify_starts,
-                                         certify_contact_tol=args.certify_contact_tol)
+                                         certify_contact_tol=args.certify_contact_tol,
+                                         solve_batch=args.solve_batch)
                     res = generate(cfg, out / "runs" / hand_name / name / f"seed_{seed}", shard=shard,
                                    resume=True, progress=sys.stderr.isatty())
                 except ResumeError as exc:
@@ -343,8 +348,8 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = make_parser()
     args = ap.parse_args(argv)
-    if args.grasps < 1 or (args.batch is not None and args.batch < 1) or args.draws < 1:
-        ap.error("--grasps, --batch and --draws must be >= 1")
+    if args.grasps < 1 or any(v is not None and v < 1 for v in (args.batch, args.solve_batch)) or args.draws < 1:
+        ap.error("--grasps, --batch, --solve-batch and --draws must be >= 1")
     prov = C.provenance("compare.py", argv)
     if not args.report_only:
         run(args, ap, prov)
