@@ -1,4 +1,4 @@
-"""experiments/: compare.py, certify_run.py and force_sweep.py on one hand, one built-in object
+"""experiments/: compare.py, certify_run.py, force_sweep.py and failure_kinds.py on one hand, one built-in object
 and two Player1 grasps per variant (short solves, short simulated phases), and the statistics
 they share."""
 import importlib.util
@@ -149,6 +149,41 @@ def test_force_sweep_reproduces_the_runs_dro_labels(compare_run, tmp_path):
                                                                     for s in ("force", "friction")}
     assert all("vs_baseline" in r for r in rep["results"] if r["variant"] == "stiff")
     assert "force_sweep.py" in (tmp_path / "force_sweep.md").read_text()
+
+
+def test_failure_kinds_reproduces_the_runs_labels_and_names_a_kind_per_failure(compare_run, tmp_path):
+    """The replay gives the run's 'dro' verdict grasp by grasp; every failure has one kind; a
+    held grasp has a finger touching the object after closing."""
+    _, out = compare_run
+    K = _module("failure_kinds")
+    assert K.main(["--run", str(out), "--variants", "player1", "--out", str(tmp_path)]) == 0
+    rep = json.loads((tmp_path / "failure_kinds.json").read_text())
+    chunk, = _chunks(out, "player1")
+    rows = sorted(rep["grasps"], key=lambda r: r["grasp"])
+    assert [r["kind"] == "held" for r in rows] == list(chunk["sim_success_dro"])
+    assert all(r["kind"] in K.KINDS + ("held",) for r in rows)
+    assert all(r["fingers"] for r in rows if r["kind"] == "held")
+    s, = rep["results"]
+    assert s["held"] + sum(s["kinds"].values()) == s["grasps"] == 2
+    assert "failure_kinds.py" in (tmp_path / "failure_kinds.md").read_text()
+
+
+def test_failure_kinds_classify_takes_the_first_kind_that_applies():
+    from types import SimpleNamespace as NS
+
+    from g4g_torch.sim.evaluate import SimConfig
+
+    K = _module("failure_kinds")
+    cfg = SimConfig()
+    rep = NS(success=False, finite=True, penetration=0.01, disp_dro=0.05, disp_max=0.05)
+    assert K.classify(NS(**{**vars(rep), "success": True}), [], "dro", cfg) == "held"
+    assert K.classify(NS(**{**vars(rep), "finite": False}), ["a", "b"], "dro", cfg) == "unstable"
+    assert K.classify(rep, ["a", "b"], "strict", cfg) == "penetration"
+    assert K.classify(rep, [], "dro", cfg) == "no_contact"
+    assert K.classify(rep, ["palm"], "dro", cfg) == "one_side"
+    assert K.classify(rep, ["a", "b"], "dro", cfg) == "slips"
+    assert K.classify(NS(**{**vars(rep), "penetration": 0.0, "disp_max": 0.01}), ["a", "b"], "strict",
+                      cfg) == "rotates"
 
 
 def test_paired_interval_pairs_the_solves():
