@@ -3,8 +3,10 @@
 From an MJCF or URDF file alone this derives a complete ``config.yaml`` (schema:
 ``robots/README.md``):
 
-- link ellipsoids that enclose each link's collision geometry (primitives or meshes), split
-  into several where one would bulge far beyond the geometry (a flat palm, say);
+- MJCF capsules and spheres covered exactly (spheres along each capsule's segment and
+  ellipsoids between them, 1.2 mm outside it), boxes between capsules left to the capsules or
+  covered by capsule strips; for meshes, link ellipsoids that enclose each link's collision
+  geometry, split into several where one would bulge far beyond the geometry (a flat palm, say);
 - joint spheres at the hinges and a sphere in every fingertip, sized to the local thickness;
 - fingertip contact points (fingertips are the leaves of the kinematic tree) just inside the
   pad, the inner side of the distal link towards which the finger curls, with r' reaching
@@ -51,6 +53,13 @@ MARGIN = 0.0006
 BULGE_TOL = 0.005
 #: palm touch point depth below the palm face (m)
 PALM_DEPTH = 0.005
+#: an MJCF capsule or sphere is covered exactly: spheres of its radius plus this margin along its
+#: segment, ellipsoids between them (m), ...
+ROUND_MARGIN = 0.0012
+#: ... as few as leave the union at most this far inside the capsule's surface (m; 0: never)
+ROUND_DIP = 0.0
+#: how much the capsules of a body may grow to cover its other geoms (a box between them; m)
+ROUND_MARGIN_MAX = 0.0024
 
 
 def closest_names(name: str, names: Sequence[str], n: int = 3) -> str:
@@ -431,6 +440,81 @@ def _segment_prims(P: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> List[Sphero
     return prims
 
 
+def _capsule_prims(p0: np.ndarray, p1: np.ndarray, r: float, margin: float = ROUND_MARGIN,
+                   dip: float = ROUND_DIP) -> List[Spheroid]:
+    """A capsule (segment p0-p1, radius r) as spheres of radius r + ``margin`` at n + 1 evenly
+    spaced points of its segment and an ellipsoid of semi-minor radius r + ``margin`` between
+    each two neighbours (its foci at them), with the fewest pieces n for which the union's
+    radius dips at most ``dip`` below r between them. So the envelope stands ``margin`` outside
+    the capsule and follows it within ``dip`` inside."""
+    p0, p1 = np.asarray(p0, dtype=np.float64), np.asarray(p1, dtype=np.float64)
+    L_ = float(np.linalg.norm(p1 - p0))
+    R = r + margin
+    if L_ < 1e-6:
+        return [Spheroid(p0.copy(), p0.copy(), R)]
+    n = 1
+    while n < 64:
+        c = L_ / (2 * n)
+        x = np.linspace(0.0, c, 257)  # from the piece's middle to its end
+        a2 = R * R + c * c
+        ell = R * np.sqrt(np.maximum(1.0 - x * x / a2, 0.0))
+        sph = np.sqrt(np.maximum(R * R - (c - x) ** 2, 0.0))
+        if float(np.maximum(ell, sph).min()) >= r - dip:
+            break
+        n += 1
+    pts = [p0 + (p1 - p0) * k / n for k in range(n + 1)]
+    prims = [Spheroid(q.copy(), q.copy(), R) for q in pts]
+    prims += [Spheroid(pts[k].copy(), pts[k + 1].copy(), R) for k in range(n)]
+    return prims
+
+
+def _box_prims(centre: np.ndarray, R: np.ndarray, half: np.ndarray, margin: float = ROUND_MARGIN,
+               dip: float = ROUND_DIP) -> List[Spheroid]:
+    """A box (centre, rotation R whose columns are its axes, half extents) as parallel capsule
+    strips in its mid-plane, along its longest axis, of radius half-thickness + ``margin``:
+    spaced so that the union dips at most ``dip`` below the faces between two strips, with their
+    ends set back so that the corners are reached within ``dip``."""
+    half = np.asarray(half, dtype=np.float64)
+    order = np.argsort(-half)
+    ua, ub, ut = (R[:, k] for k in order)
+    ha, hb, ht = (float(half[k]) for k in order)
+    rho = ht + margin
+    s_max = math.sqrt(max((rho + dip) ** 2 - ht ** 2, 1e-12))
+    k = max(1, int(math.ceil(hb / s_max - 1e-9)))
+    s_ = hb / k
+    e = math.sqrt(max((rho + dip) ** 2 - s_ ** 2 - ht ** 2, 0.0))
+    run = max(ha - e, 0.0)
+    prims: List[Spheroid] = []
+    for j in range(k):
+        y = -hb + s_ * (2 * j + 1)
+        mid = centre + ub * y
+        prims += _capsule_prims(mid - ua * run, mid + ua * run, ht, margin, dip)
+    return prims
+
+
+def round_geoms(m, bodies: Sequence[str]) -> Dict[str, List[tuple]]:
+    """The colliding MJCF capsules and spheres of ``bodies``, in the body frame: per body a list
+    of ``(geom id, p0, p1, radius)`` (p0 = p1 for a sphere). The fitter covers these exactly
+    (:func:`_capsule_prims`); the body's other geoms it fits from their surface samples."""
+    import mujoco
+
+    G = mujoco.mjtGeom
+    ids = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b): b for b in bodies}
+    out: Dict[str, List[tuple]] = {}
+    for g in range(m.ngeom):
+        b = int(m.geom_bodyid[g])
+        if b not in ids or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+            continue
+        t, sz = int(m.geom_type[g]), m.geom_size[g]
+        c = np.asarray(m.geom_pos[g], dtype=np.float64)
+        if t == G.mjGEOM_SPHERE:
+            out.setdefault(ids[b], []).append((g, c.copy(), c.copy(), float(sz[0])))
+        elif t == G.mjGEOM_CAPSULE:
+            z = _quat_to_mat(m.geom_quat[g])[:, 2] * float(sz[1])
+            out.setdefault(ids[b], []).append((g, c - z, c + z, float(sz[0])))
+    return out
+
+
 def _tile_prims(P: np.ndarray, tree, max_strips: int = 6) -> Optional[List[Spheroid]]:
     """A flat or elongated part (a palm plate, a bar) as strips along its longest axis, each a
     link between points inset from the part's ends; what they leave out gets enclosing
@@ -637,6 +721,8 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             (a bug: please report it with the model).
     """
     import mujoco
+
+    from g4g_torch.hand.geometry import geom_mesh
     from g4g_torch.hand.config import load_hand_config
     from g4g_torch.hand.kinematics import ModelError, build_kinematic_tree, load_mj_model
     from g4g_torch.util.files import atomic_text
@@ -931,10 +1017,74 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
         pc = np.asarray(m.jnt_pos[jc], dtype=np.float64) if jc is not None else np.zeros(3)
         return to_body(b, to_base(c, pc))
 
+    rounds = {} if model_path.suffix.lower() == ".urdf" else round_geoms(m, bodies)
+
+    def fit_meshes(b: str, tms: Sequence) -> None:
+        """A compact or flat part from its surface samples: enclosing spheroids or strips."""
+        for tm in tms:
+            share = float(tm.area) / max(sum(float(x.area) for x in meshes[b]), 1e-12)
+            Pg = _sample([tm], max(400, int(samples * share)), seed=5)
+            enc = _fit_parts(Pg, KD[b])
+            tiled = _tile_prims(Pg, KD[b])
+            if tiled is not None and max(p.bulge for p in tiled) < max(p.bulge for p in enc) - 1e-3:
+                add_parts(b, tiled, "tile")
+            else:
+                add_parts(b, enc, "body")
+
     for b in bodies:
         if b not in S:
             continue
         Pb = S[b]
+        if b in rounds:
+            # capsules and spheres exactly (the link's own geometry, wherever its joints are),
+            # the body's other geoms from their samples
+            bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b)
+            done = {g for g, *_ in rounds[b]}
+            others = []
+            for g in range(m.ngeom):
+                if int(m.geom_bodyid[g]) != bid or g in done or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+                    continue
+                tm = geom_mesh(m, g)
+                if tm is None:
+                    continue
+                Rg = _quat_to_mat(m.geom_quat[g])
+                T = np.eye(4)
+                T[:3, :3] = Rg
+                T[:3, 3] = m.geom_pos[g]
+                tm.apply_transform(T)
+                others.append((g, Rg, tm, _sample([tm], 1500, seed=7)))
+
+            def covered(prims, Pg):
+                return float(np.mean(_outside_gap(Pg, prims) > ROUND_DIP)) <= 0.005
+
+            # a box filling the grooves between capsules (a palm's rows) is left to the capsules when
+            # a margin of at most ROUND_MARGIN_MAX lets them reach its faces within ROUND_DIP
+            def chains(extra):
+                if extra == 0:
+                    return [sp for _, c0, c1, r_ in rounds[b] for sp in _capsule_prims(c0, c1, r_)]
+                # every capsule covered as one of radius r + extra, short pieces of 0.5 mm margin
+                return [sp for _, c0, c1, r_ in rounds[b] for sp in _capsule_prims(c0, c1, r_ + extra, 0.0005)]
+
+            for extra in [0.0] + list(np.arange(1, 9) * ROUND_MARGIN_MAX / 8):
+                round_prims = chains(extra)
+                if all(covered(round_prims, Pg) for *_, Pg in others):
+                    break
+            else:
+                extra, round_prims = 0.0, chains(0.0)
+            add_parts(b, round_prims, "capsules" if extra == 0 else
+                      f"capsules, {1000 * (extra + 0.0005):.1f} mm margin to reach the box between them")
+            rest_meshes = []
+            for g, Rg, tm, Pg in others:
+                if covered(round_prims, Pg):
+                    continue  # already inside the capsules
+                if int(m.geom_type[g]) == mujoco.mjtGeom.mjGEOM_BOX:
+                    add_parts(b, _box_prims(np.asarray(m.geom_pos[g], dtype=np.float64), Rg,
+                                            np.asarray(m.geom_size[g][:3], dtype=np.float64)), "box")
+                else:
+                    rest_meshes.append(tm)
+            fit_meshes(b, rest_meshes)
+            step(b)
+            continue
         kids = [c for c in children[b] if any(x in S for x in [c] + children[c]) or body_joint(c) is not None]
         seg = None
         if b not in palm_chain and b != palm and len(kids) <= 1:
@@ -960,15 +1110,7 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             if len(rest) > max(10, 0.001 * len(Pb)):
                 add_parts(b, _fit_parts(rest, KD[b], max_parts=4), "patch")
         else:
-            for tm in meshes[b]:
-                share = float(tm.area) / max(sum(float(x.area) for x in meshes[b]), 1e-12)
-                Pg = _sample([tm], max(400, int(samples * share)), seed=5)
-                enc = _fit_parts(Pg, KD[b])
-                tiled = _tile_prims(Pg, KD[b])
-                if tiled is not None and max(p.bulge for p in tiled) < max(p.bulge for p in enc) - 1e-3:
-                    add_parts(b, tiled, "tile")
-                else:
-                    add_parts(b, enc, "body")
+            fit_meshes(b, meshes[b])
         step(b)
 
     # deduplicate spheres that coincide (e.g. two joint bodies at one knuckle)
