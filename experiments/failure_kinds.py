@@ -5,8 +5,8 @@ Every selected grasp of ``experiments/compare.py``'s runs (``--run DIR``; ``--ha
 ``--variants`` select, ``--grasps N`` takes the first N grasps of every object) is replayed
 under ``--protocol`` by :func:`g4g_torch.sim.replay.replay` (the test's own stepping, so the
 run's verdict), and the state at the end of the closing phase is inspected: which fingers touch
-the object (a hand body within ``--touch`` metres of an object piece, grouped by the finger
-that it belongs to; the base body is the palm).
+the object (a hand body within ``--touch`` metres of an object piece, grouped by the finger, the
+child of the palm body, that it belongs to; the palm and a wrist above it count as the palm).
 
 Each failure gets the first kind that applies:
 
@@ -40,26 +40,43 @@ import common as C  # noqa: E402
 KINDS = ("unstable", "penetration", "no_contact", "one_side", "slips", "rotates")
 
 
-def finger_of_body(m) -> np.ndarray:
-    """(nbody,) for each body the id of its finger: the child of the hand's base body (the
-    mocap body) that it hangs from; the base body maps to itself (the palm); others to -1."""
-    import mujoco  # noqa: F401
-
+def finger_of_body(m, palm: int) -> np.ndarray:
+    """(nbody,) for each body the id of its finger: the child of the palm body ``palm`` that it
+    hangs from; the palm and the bodies of the hand above it (a wrist, a forearm) map to the
+    palm; bodies that are not the hand's to -1."""
     base = int(np.flatnonzero(m.body_mocapid >= 0)[0])
     out = np.full(m.nbody, -1, dtype=int)
     for b in range(m.nbody):
         c, path = b, []
-        while c not in (0, base):
+        while c not in (0, palm, base):
             path.append(c)
             c = int(m.body_parentid[c])
-        if c == base:
-            out[b] = path[-1] if path else base
+        if c == palm:
+            out[b] = path[-1] if path else palm
+        elif c == base:  # between the base and the palm, or not below the palm at all
+            out[b] = palm
     return out
 
 
-def touching_fingers(scene, rep, n_grasp: int, touch: float):
+def palm_body(m, hand_cfg) -> int:
+    """The scene's body id of the hand config's palm frame (a body or a site); the hand's base
+    body when the config names none."""
+    import mujoco
+
+    base = int(np.flatnonzero(m.body_mocapid >= 0)[0])
+    name = hand_cfg.palm.frame if getattr(hand_cfg, "palm", None) is not None else None
+    if name is None:
+        return base
+    b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+    if b < 0:
+        s_ = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, name)
+        b = int(m.site_bodyid[s_]) if s_ >= 0 else base
+    return int(b)
+
+
+def touching_fingers(scene, rep, n_grasp: int, touch: float, palm: int):
     """The finger bodies (names) that touch the object at the end of the closing phase of
-    the replay ``rep``; the palm is the base body's name."""
+    the replay ``rep``; the palm (and what is above it) counts as the palm body's name."""
     import mujoco
 
     m = scene.model
@@ -72,7 +89,7 @@ def touching_fingers(scene, rep, n_grasp: int, touch: float):
     d.mocap_quat[scene.mocap_id] = rep.root[3:7]
     mujoco.mj_kinematics(m, d)
     mujoco.mj_comPos(m, d)
-    fing = finger_of_body(m)
+    fing = finger_of_body(m, palm)
     hand = set(int(g) for g in scene.hand_geoms)
     objg = [int(g) for g in scene.obj_geoms]
     fromto = np.zeros(6)
@@ -123,12 +140,13 @@ def analyse(runs, protocol, grasps, touch):
         for f in chunk_files(d):
             data, hand_cfg, obj, qpos = load_eval_inputs(f, cache)
             scene = get_scene(hand_cfg, obj, cfg)
+            palm = palm_body(scene.model, hand_cfg)
             for i in range(qpos.shape[0]):
                 g = int(data["grasp_index"][i])
                 if grasps is not None and g >= grasps:
                     continue
                 rep = replay(hand_cfg, obj, qpos[i], cfg, protocol=protocol, every=1)
-                fingers = touching_fingers(scene, rep, n_grasp, touch) if rep.finite else []
+                fingers = touching_fingers(scene, rep, n_grasp, touch, palm) if rep.finite else []
                 over = np.flatnonzero(rep.push_disp > cfg.max_displacement_m)
                 rows.append({"hand": hand, "variant": variant, "seed": seed, "object": str(data["object_id"]),
                              "chunk": int(data["chunk_index"]), "grasp": g, "file": str(f), "row": i,
