@@ -121,12 +121,9 @@ def main(argv=None) -> int:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--run", required=True, help="a compare.py output folder")
+    C.add_run_arguments(ap, protocol=False)
     ap.add_argument("--starts", default="32", help="Player 2's starts per grasp, comma-separated")
     ap.add_argument("--contact-tols", default="0", help="the certificate's contact tolerances (m), comma-separated")
-    ap.add_argument("--hands", default=None, help="only these hands (comma-separated)")
-    ap.add_argument("--variants", default=None, help="only these variants (comma-separated)")
-    ap.add_argument("--grasps", type=int, default=None, help="only the first N grasps of each object")
     ap.add_argument("--out", default=None, help="output folder (default: --run)")
     args = ap.parse_args(argv)
     starts = _numbers(args.starts, int, ap, "--starts")

@@ -136,6 +136,17 @@ def grasp_rows(folder: Path) -> List[Dict[str, object]]:
     return rows
 
 
+def add_run_arguments(ap, protocol: bool = True):
+    """The options that choose a compare run's grasps: --run, --hands, --variants, --grasps and
+    (``protocol``) --protocol."""
+    ap.add_argument("--run", required=True, help="a compare.py output folder")
+    ap.add_argument("--hands", default=None, help="only these hands (comma-separated)")
+    ap.add_argument("--variants", default=None, help="only these variants (comma-separated)")
+    ap.add_argument("--grasps", type=int, default=None, help="only the first N grasps of each object")
+    if protocol:
+        ap.add_argument("--protocol", default="dro", choices=("dro", "strict"))
+
+
 def select_runs(out: Path, hands: Optional[str], variants: Optional[str]):
     """:func:`run_dirs` of a compare run, only the comma-separated ``hands`` / ``variants`` if given;
     SystemExit naming what is not there."""

@@ -92,11 +92,7 @@ def markdown(prov, protocol, baseline, results):
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--run", required=True, help="a compare.py output folder")
-    ap.add_argument("--hands", default=None, help="only these hands (comma-separated)")
-    ap.add_argument("--variants", default=None, help="only these variants (comma-separated)")
-    ap.add_argument("--grasps", type=int, default=None, help="only the first N grasps of each object")
-    ap.add_argument("--protocol", default="dro", choices=("dro", "strict"))
+    C.add_run_arguments(ap)
     ap.add_argument("--forces", default=FORCES, help="force scales (x mass), comma-separated")
     ap.add_argument("--frictions", default=FRICTIONS, help="sliding frictions, comma-separated")
     ap.add_argument("--baseline", default="player1", help="the variant the others are compared with")
