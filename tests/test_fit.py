@@ -3,6 +3,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -64,6 +65,45 @@ def write(path: Path, text: str) -> Path:
 @pytest.fixture
 def gripper(tmp_path):
     return write(tmp_path / "gripper3.xml", GRIPPER)
+
+
+def _capsule_sdf(P, p0, p1, r):
+    u = p1 - p0
+    t = np.clip((P - p0) @ u / max(float(u @ u), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(P - (p0 + t[:, None] * u), axis=1) - r
+
+
+def _inside_any(P, prims):
+    return np.any([np.linalg.norm(P - s.f0, axis=1) + np.linalg.norm(P - s.f1, axis=1) <= 2 * s.A + 1e-12
+                   for s in prims], axis=0)
+
+
+@pytest.mark.parametrize("length,r", [(0.0, 0.01), (0.012, 0.011), (0.0395, 0.0105), (0.0722, 0.0204)])
+def test_capsule_prims_cover_the_capsule_and_stand_at_most_the_margin_outside(length, r):
+    from g4g_torch.hand.fit import ROUND_MARGIN, _capsule_prims, _spheroid_surface
+
+    rng = np.random.default_rng(0)
+    p0, p1 = np.zeros(3), np.array([0.3, -0.2, 0.9]) / np.linalg.norm([0.3, -0.2, 0.9]) * length
+    prims = _capsule_prims(p0, p1, r)
+    d = rng.normal(size=(4000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    surf = p0 + rng.uniform(0, 1, (4000, 1)) * (p1 - p0) + r * d  # points on or inside the capsule
+    surf = surf[_capsule_sdf(surf, p0, p1, r) > -1e-4]  # those on its surface
+    assert len(surf) > 200 and _inside_any(surf * (1 - 1e-9), prims).all()
+    for sp in prims:
+        assert _capsule_sdf(_spheroid_surface(sp), p0, p1, r).max() <= ROUND_MARGIN + 1e-9
+
+
+def test_box_prims_reach_the_faces_within_the_margin():
+    from g4g_torch.hand.fit import ROUND_MARGIN, _box_prims
+
+    half = np.array([0.031, 0.011, 0.045])  # ShadowHand's palm box
+    prims = _box_prims(np.zeros(3), np.eye(3), half)
+    g = np.stack(np.meshgrid(*[np.linspace(-1, 1, 9)] * 3, indexing="ij"), -1).reshape(-1, 3) * half
+    on_face = g[np.isclose(np.abs(g / half), 1).any(axis=1)]
+    assert _inside_any(on_face * (1 - 1e-6), prims).all()  # every face point is covered
+    centre = np.array([0, 0, 0]) + np.array([0, half[1] + ROUND_MARGIN + 1e-4, 0])
+    assert not _inside_any(centre[None], prims).any()  # the broad faces: at most the margin outside
 
 
 def test_fit_gripper_writes_a_loadable_commented_config(gripper, tmp_path):

@@ -58,8 +58,10 @@ PALM_DEPTH = 0.005
 ROUND_MARGIN = 0.0012
 #: ... as few as leave the union at most this far inside the capsule's surface (m; 0: never)
 ROUND_DIP = 0.0
-#: how much the capsules of a body may grow to cover its other geoms (a box between them; m)
+#: how much the capsules of a body may grow to cover its other geoms (a box between them; m), and
+#: the margin of the grown capsules' pieces
 ROUND_MARGIN_MAX = 0.0024
+ROUND_GROWN_MARGIN = 0.0005
 
 
 def closest_names(name: str, names: Sequence[str], n: int = 3) -> str:
@@ -174,8 +176,6 @@ def body_collision_meshes(model_path, m, bodies: Sequence[str]) -> Tuple[Dict[st
     """
     import mujoco
 
-    from g4g_torch.hand.geometry import geom_mesh
-
     model_path = Path(model_path)
     if model_path.suffix.lower() == ".urdf":
         return _urdf_collision_meshes(model_path, bodies)
@@ -183,17 +183,29 @@ def body_collision_meshes(model_path, m, bodies: Sequence[str]) -> Tuple[Dict[st
     ids = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b): b for b in bodies}
     for g in range(m.ngeom):
         b = int(m.geom_bodyid[g])
-        if b not in ids or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+        if b not in ids or not _colliding(m, g):
             continue
-        tm = geom_mesh(m, g)
-        if tm is None:
-            continue
+        tm = _body_frame_mesh(m, g)
+        if tm is not None:
+            out.setdefault(ids[b], []).append(tm)
+    return out, []
+
+
+def _colliding(m, g: int) -> bool:
+    return bool(m.geom_contype[g] or m.geom_conaffinity[g])
+
+
+def _body_frame_mesh(m, g: int):
+    """Geom ``g``'s surface as a trimesh in its body's frame (None for planes and heightfields)."""
+    from g4g_torch.hand.geometry import geom_mesh
+
+    tm = geom_mesh(m, g)
+    if tm is not None:
         T = np.eye(4)
         T[:3, :3] = _quat_to_mat(m.geom_quat[g])
         T[:3, 3] = m.geom_pos[g]
         tm.apply_transform(T)
-        out.setdefault(ids[b], []).append(tm)
-    return out, []
+    return tm
 
 
 def _sample(meshes: list, n: int, seed: int) -> np.ndarray:
@@ -476,7 +488,7 @@ def _box_prims(centre: np.ndarray, R: np.ndarray, half: np.ndarray, margin: floa
     ends set back so that the corners are reached within ``dip``."""
     half = np.asarray(half, dtype=np.float64)
     order = np.argsort(-half)
-    ua, ub, ut = (R[:, k] for k in order)
+    ua, ub = R[:, order[0]], R[:, order[1]]
     ha, hb, ht = (float(half[k]) for k in order)
     rho = ht + margin
     s_max = math.sqrt(max((rho + dip) ** 2 - ht ** 2, 1e-12))
@@ -503,7 +515,7 @@ def round_geoms(m, bodies: Sequence[str]) -> Dict[str, List[tuple]]:
     out: Dict[str, List[tuple]] = {}
     for g in range(m.ngeom):
         b = int(m.geom_bodyid[g])
-        if b not in ids or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+        if b not in ids or not _colliding(m, g):
             continue
         t, sz = int(m.geom_type[g]), m.geom_size[g]
         c = np.asarray(m.geom_pos[g], dtype=np.float64)
@@ -721,8 +733,6 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             (a bug: please report it with the model).
     """
     import mujoco
-
-    from g4g_torch.hand.geometry import geom_mesh
     from g4g_torch.hand.config import load_hand_config
     from g4g_torch.hand.kinematics import ModelError, build_kinematic_tree, load_mj_model
     from g4g_torch.util.files import atomic_text
@@ -1040,19 +1050,13 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             # the body's other geoms from their samples
             bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b)
             done = {g for g, *_ in rounds[b]}
-            others = []
+            others = []  # (geom, its mesh in the body frame, surface samples)
             for g in range(m.ngeom):
-                if int(m.geom_bodyid[g]) != bid or g in done or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+                if int(m.geom_bodyid[g]) != bid or g in done or not _colliding(m, g):
                     continue
-                tm = geom_mesh(m, g)
-                if tm is None:
-                    continue
-                Rg = _quat_to_mat(m.geom_quat[g])
-                T = np.eye(4)
-                T[:3, :3] = Rg
-                T[:3, 3] = m.geom_pos[g]
-                tm.apply_transform(T)
-                others.append((g, Rg, tm, _sample([tm], 1500, seed=7)))
+                tm = _body_frame_mesh(m, g)
+                if tm is not None:
+                    others.append((g, tm, _sample([tm], 1500, seed=7)))
 
             def covered(prims, Pg):
                 return float(np.mean(_outside_gap(Pg, prims) > ROUND_DIP)) <= 0.005
@@ -1060,10 +1064,10 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             # a box filling the grooves between capsules (a palm's rows) is left to the capsules when
             # a margin of at most ROUND_MARGIN_MAX lets them reach its faces within ROUND_DIP
             def chains(extra):
-                if extra == 0:
-                    return [sp for _, c0, c1, r_ in rounds[b] for sp in _capsule_prims(c0, c1, r_)]
-                # every capsule covered as one of radius r + extra, short pieces of 0.5 mm margin
-                return [sp for _, c0, c1, r_ in rounds[b] for sp in _capsule_prims(c0, c1, r_ + extra, 0.0005)]
+                """Every capsule covered as one of radius r + extra (grown: short pieces of
+                ROUND_GROWN_MARGIN margin)."""
+                margin = ROUND_MARGIN if extra == 0 else ROUND_GROWN_MARGIN
+                return [sp for _, c0, c1, r_ in rounds[b] for sp in _capsule_prims(c0, c1, r_ + extra, margin)]
 
             for extra in [0.0] + list(np.arange(1, 9) * ROUND_MARGIN_MAX / 8):
                 round_prims = chains(extra)
@@ -1072,13 +1076,13 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             else:
                 extra, round_prims = 0.0, chains(0.0)
             add_parts(b, round_prims, "capsules" if extra == 0 else
-                      f"capsules, {1000 * (extra + 0.0005):.1f} mm margin to reach the box between them")
+                      f"capsules, {1000 * (extra + ROUND_GROWN_MARGIN):.1f} mm margin to reach the box between them")
             rest_meshes = []
-            for g, Rg, tm, Pg in others:
+            for g, tm, Pg in others:
                 if covered(round_prims, Pg):
                     continue  # already inside the capsules
                 if int(m.geom_type[g]) == mujoco.mjtGeom.mjGEOM_BOX:
-                    add_parts(b, _box_prims(np.asarray(m.geom_pos[g], dtype=np.float64), Rg,
+                    add_parts(b, _box_prims(np.asarray(m.geom_pos[g], dtype=np.float64), _quat_to_mat(m.geom_quat[g]),
                                             np.asarray(m.geom_size[g][:3], dtype=np.float64)), "box")
                 else:
                     rest_meshes.append(tm)
