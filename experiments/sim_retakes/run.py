@@ -7,8 +7,8 @@ PD's retake budget (``PDStepper.RETAKES``) at its default and lower, on the same
 
 Every chosen grasp (the first ``--per-object`` of every object of each run of a compare.py
 folder) is simulated under both protocols once per retake budget; an outcome "flips" when its
-success differs from the default budget's. It also counts how often a step used every retake
-and how far over its limit an actuator still was after the last one.
+success differs from the default budget's. It also records, per step, how far over its limit the
+most loaded actuator still was after the step.
 """
 from __future__ import annotations
 
@@ -40,14 +40,12 @@ def main(argv=None) -> int:
 
     budgets = [int(x) for x in args.retakes.split(",")]
     prov = C.provenance("sim_retakes/run.py", argv)
-    stats = {"steps": 0, "full": 0, "over_after": []}
+    stats = {"over_after": []}  # per step: the largest |force| / limit of any actuator after it
     orig = E.PDStepper.step
 
     def step(self, *a):
         r = orig(self, *a)
-        stats["steps"] += 1
-        ratio = float((np.abs(r[1]) / self.scene.effort).max())
-        stats["over_after"].append(ratio)
+        stats["over_after"].append(float((np.abs(r[1]) / self.scene.effort).max()))
         return r
 
     E.PDStepper.step = step
