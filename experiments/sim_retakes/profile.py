@@ -15,7 +15,6 @@ import time
 from collections import Counter
 
 import mujoco
-import numpy as np
 
 
 def main(argv=None) -> int:
