@@ -126,6 +126,7 @@ def grasp_rows(folder: Path) -> List[Dict[str, object]]:
                  "penetration_m": float(d["violation_nominal"][i]), "escape": float(d["escape"][i]),
                  "solve_seconds": float(d["solve_seconds"]) / B}
             if sim:
+                r["sim_seconds"] = float(d["sim_seconds"]) / B
                 r["success_dro"] = bool(d["sim_success_dro"][i])
                 r["success_strict"] = bool(d["sim_success_strict"][i])
                 r["sim_penetration_m"] = float(d["sim_penetration_m"][i])

@@ -13,7 +13,7 @@ The report (``OUT/compare.json``, ``OUT/compare.md``) gives per hand and variant
 statuses, success rates, SRWP (the paper's: the share of objects on which a variant has the
 highest success rate; ties count for every tied variant), the certificate's median |delta / eps|,
 the firm share (escape < 1e-3) and the share at the eps box's corner (the grasp blocks nothing),
-the solve seconds per grasp, and each variant's difference from ``--baseline`` with a 90 %
+the solve seconds per grasp, the simulation's median seconds per grasp, and each variant's difference from ``--baseline`` with a 90 %
 interval from a paired bootstrap over the solves (seed, object, chunk).
 
     # the game against Player1 on D(R,O)'s validate objects, in simulation
@@ -197,6 +197,7 @@ def variant_stats(rows, expected):
           "solves": len({(r["seed"], r["object"], r["chunk"]) for r in rows}),
           "status_counts": dict(Counter(r["status"] for r in rows).most_common()),
           "seconds_per_grasp": _rate(rows, "solve_seconds"),
+          "sim_seconds_per_grasp_median": _median(rows, "sim_seconds"),
           "penetration_median_mm": 1e3 * np.median([r["penetration_m"] for r in rows]) if rows else None}
     for p in PROTOCOLS:
         st[f"success_{p}"] = _rate(rows, f"success_{p}")
@@ -322,7 +323,7 @@ def markdown(rep):
             head += ["dro", "Δ dro (points)", "strict", "Δ strict (points)", "SRWP dro / strict"]
         if cert:
             head += ["median \\|δ/ε\\|", "Δ median", "firm", "at the corner"]
-        head += ["s/grasp"]
+        head += ["s/grasp"] + (["sim s/grasp (median)"] if sim else [])
         lines += ["", f"## {hand}", "", "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
         for v, st in hs.items():
             cells = [v, f"{st['grasps']}" + ("" if st["complete"] else f" of {st['expected']}"),
@@ -337,6 +338,9 @@ def markdown(rep):
                           _pct(st["firm_fraction"]), _pct(st["corner_fraction"])]
             spg = st["seconds_per_grasp"]
             cells.append("" if spg is None else f"{spg:.2f}")
+            if sim:
+                ss = st.get("sim_seconds_per_grasp_median")
+                cells.append("" if ss is None else f"{ss:.1f}")
             lines.append("| " + " | ".join(cells) + " |")
     if rep["failed_objects"]:
         lines += ["", "Objects skipped:"] + [f"- {f['hand']} {f['variant']} seed {f['seed']}: {f['id']}: {f['error']}"

@@ -68,6 +68,8 @@ def test_compare_report_matches_the_runs_grasps(compare_run):
             assert res[v][f"success_{p}"] == pytest.approx(np.mean(labels))
         esc = np.concatenate([c["certificate_escape_normalised"] for c in chunks])
         assert res[v]["escape_normalised_median"] == pytest.approx(float(np.median(esc)))
+        per_grasp = [float(c["sim_seconds"]) / len(c["qpos"]) for c in chunks for _ in c["qpos"]]
+        assert res[v]["sim_seconds_per_grasp_median"] == pytest.approx(float(np.median(per_grasp)))
     # both variants started from the same clouds and poses: their solves pair
     seeds = {v: [int(c["points_seed"]) for c in _chunks(out, v)] for v in ("player1", "stiff")}
     assert seeds["player1"] == seeds["stiff"]
