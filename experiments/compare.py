@@ -143,6 +143,20 @@ def run(args, ap, prov):
             hands[h] = load_hand_config(resolve_robot_config(h)).name
         except (OSError, ValueError) as exc:
             ap.error(f"--hands {h}: {exc}")
+    def gen_cfg(hand, seed, method, opts):
+        return GenerateConfig(robot=hand, objects=args.objects, grasps_per_object=args.grasps,
+                              batch_size=min(args.batch or args.grasps, args.grasps), seed=seed,
+                              method=method, label_sim=not args.no_sim, scale=args.scale, solver=opts,
+                              device=args.device, sim=sim, certify_starts=args.certify_starts,
+                              certify_contact_tol=args.certify_contact_tol, solve_batch=args.solve_batch)
+
+    if not hands:
+        ap.error("--hands: none given")
+    for method, opts in vs.values():  # every variant's config is valid before anything is written
+        try:
+            gen_cfg(next(iter(hands)), seeds[0], method, opts)
+        except ValueError as exc:
+            ap.error(str(exc))
     out = Path(args.out)
     log = out / "commands.json"
     made = json.loads(log.read_text()) if log.is_file() else []
@@ -151,12 +165,7 @@ def run(args, ap, prov):
         for hand, hand_name in hands.items():
             for name, (method, opts) in vs.items():
                 try:
-                    cfg = GenerateConfig(robot=hand, objects=args.objects, grasps_per_object=args.grasps,
-                                         batch_size=min(args.batch or args.grasps, args.grasps), seed=seed,
-                                         method=method, label_sim=not args.no_sim, scale=args.scale, solver=opts,
-                                         device=args.device, sim=sim, certify_starts=args.certify_starts,
-                                         certify_contact_tol=args.certify_contact_tol,
-                                         solve_batch=args.solve_batch)
+                    cfg = gen_cfg(hand, seed, method, opts)
                     res = generate(cfg, out / "runs" / hand_name / name / f"seed_{seed}", shard=shard,
                                    resume=True, progress=sys.stderr.isatty())
                 except ResumeError as exc:

@@ -98,6 +98,17 @@ def test_compare_resumes_and_refuses_another_config(compare_run, capsys):
         C.main(_compare_args(out, "--solver", "p2_starts=2"))
 
 
+def test_compare_solve_batch_streams_the_units_across_objects(tmp_path):
+    """--solve-batch: the grasps of two objects solved on one batch, each written as its own
+    chunk, the report complete."""
+    C = _module("compare")
+    out = tmp_path / "sb"
+    assert C.main(["--out", str(out), "--hands", "barrett", "--objects", "cube_small,mug", "--grasps", "2",
+                   "--methods", "player1", "--no-sim", "--solve-batch", "4", "--draws", "50", *SMALL]) == 0
+    st = json.loads((out / "compare.json").read_text())["results"]["barrett"]["player1"]
+    assert st["complete"] and st["grasps"] == 4 and st["objects"] == 2
+
+
 @pytest.mark.parametrize("extra, message", [
     (["--variant", "bad", "no_such_field=1"], "no_such_field"),
     (["--solver", "method=game"], "method"),
@@ -105,6 +116,8 @@ def test_compare_resumes_and_refuses_another_config(compare_run, capsys):
     (["--solver", "T=zero"], "T"),
     (["--hands", "nohand"], "nohand"),
     (["--objects", "no/such/folder"], "no/such/folder"),
+    (["--solve-batch", "0"], "--solve-batch"),
+    (["--solve-batch", "4", "--solver", "inner_solver=torch"], "inner_solver"),
 ])
 def test_compare_names_bad_options(tmp_path, capsys, extra, message):
     C = _module("compare")
