@@ -89,14 +89,15 @@ def _json_default(x):
 
 
 def solver_options(items, flag: str = "--solver", **fixed) -> Dict[str, object]:
-    """``KEY=VALUE`` items to the GraspSolverCfg fields they set, checked and converted by
-    :mod:`g4g_torch.solver.options` (ValueError naming the flag, key and value). ``fixed``: the
-    fields the caller sets itself (``method``, ``device``), refused among the items."""
-    from g4g_torch.solver.options import parse_options, solver_cfg
+    """``KEY=VALUE`` items to the GraspSolverCfg fields they set (by their option keys, dotted for
+    a group's field: ``p1.rescue_scale``), checked and converted by :mod:`g4g_torch.solver.options`
+    (ValueError naming the flag, key and value). ``fixed``: the fields the caller sets itself
+    (``method``, ``device``), refused among the items."""
+    from g4g_torch.solver.options import as_options, parse_options, solver_cfg
 
     opts = parse_options(items or [], flag)
-    cfg = solver_cfg(opts, flag, **fixed)
-    return {k: getattr(cfg, k) for k in opts}
+    values = as_options(solver_cfg(opts, flag, **fixed))
+    return {k: values[k] for k in opts}
 
 
 # ----------------------------------------------------------------------------- a compare run

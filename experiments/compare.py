@@ -20,7 +20,7 @@ interval from a paired bootstrap over the solves (seed, object, chunk).
     python experiments/compare.py --objects $G4G_REFERENCE_DIR/objects/cmap/validate.txt --hands barrett,allegro \\
         --grasps 10 --out runs/validate
     # a solver variant against the default game, scored by the certificate only, two seeds
-    python experiments/compare.py --methods game --variant margin0 p1_escape_margin=0 --baseline game \\
+    python experiments/compare.py --methods game --variant margin0 p1.escape_margin=0 --baseline game \\
         --no-sim --certify-starts 32 --grasps 16 --seeds 1000,1100 --out runs/margin0
 """
 from __future__ import annotations
@@ -59,10 +59,10 @@ def make_parser():
     ap.add_argument("--seeds", default="0", help="comma-separated seeds; the solves of all seeds are pooled")
     ap.add_argument("--methods", default="game,player1", help="the methods, each a variant of its own name")
     ap.add_argument("--variant", nargs="+", action="append", default=[], metavar=("NAME", "KEY=VALUE"),
-                    help="a solver variant: NAME and GraspSolverCfg fields (method=player1 for a Player1 "
-                         "variant; default game); repeatable")
+                    help="a solver variant: NAME and GraspSolverCfg fields as --solver takes them (method=player1 "
+                         "for a Player1 variant; default game); repeatable")
     ap.add_argument("--solver", action="append", metavar="KEY=VALUE", help="a GraspSolverCfg field for every "
-                    "variant (repeatable)")
+                    "variant, dotted for a group's (ibr.T=5, p1.rescue_scale=null; repeatable)")
     ap.add_argument("--sim", action="append", metavar="KEY=VALUE", help="a SimConfig field (repeatable)")
     ap.add_argument("--no-sim", action="store_true", help="no simulation labels")
     ap.add_argument("--certify-starts", type=int, default=0, help="label each grasp with the firm-grasp "
@@ -191,13 +191,23 @@ def _median(rows, key):
 
 
 def _overrides(solver: dict) -> dict:
-    """The run's solver settings that differ from GraspSolverCfg's defaults."""
-    from dataclasses import asdict
-
+    """The run's solver settings (a run config's nested ``solver`` dict) that differ from
+    GraspSolverCfg's defaults, by option key (``{"p1.rescue_scale": 100.0}``). ValueError for the
+    flat dict of an older version (``W1``, ``T``, ...)."""
     from g4g_torch.solver import GraspSolverCfg
+    from g4g_torch.solver.options import RENAMED, as_options
 
-    default = json.loads(json.dumps(asdict(GraspSolverCfg(method=solver.get("method", "game"))), default=str))
-    return {k: v for k, v in solver.items() if k not in ("method", "threads") and default.get(k, v) != v}
+    flat = sorted(k for k in solver if k in RENAMED)
+    if flat:
+        raise ValueError(f"solver config written by an older g4g_torch, flat ({', '.join(flat[:3])}, ...; "
+                         f"now {', '.join(RENAMED[k] for k in flat[:3])}, ...): rebuild this report with the "
+                         f"version that made the run")
+    given = {}
+    for k, v in solver.items():
+        for name, value in (v.items() if isinstance(v, dict) else [(None, v)]):
+            given[k if name is None else f"{k}.{name}"] = value
+    default = json.loads(json.dumps(as_options(GraspSolverCfg(method=solver.get("method", "game"))), default=str))
+    return {k: v for k, v in given.items() if k not in ("method", "threads") and default.get(k, v) != v}
 
 
 def variant_stats(rows, expected):
@@ -262,7 +272,11 @@ def build_report(out: Path, baseline=None, draws=2000, prov=None):
             r.pop("file")
         rows[hand, variant] += got
         expected[hand, variant] += len(cfg["objects"]) * cfg["grasps_per_object"]
-        settings.setdefault(variant, {"method": cfg["solver"]["method"], "solver": _overrides(cfg["solver"]),
+        try:
+            overrides = _overrides(cfg["solver"])
+        except ValueError as exc:
+            raise SystemExit(f"{d / 'config.json'}: {exc}") from None
+        settings.setdefault(variant, {"method": cfg["solver"]["method"], "solver": overrides,
                                       "sim": cfg["sim"] if cfg["label_sim"] else None,
                                       "certify": cfg.get("certify")})
         for m in sorted(d.glob("manifest*.json")):

@@ -10,7 +10,7 @@ first run's ``<run>/run.mp4`` (``--video all``: every run's), TensorBoard logs u
 
 The defaults are the paper's settings: 100 meshes per 5 s transformation, the solver at 1 Hz
 with the paper's parameters (GraspSolverCfg defaults), a PID at 200 Hz. Smaller runs:
-``--steps 10 --segment-s 2 --solver T=2 W1=10 W2=10`` (see experiments/morphing/README.md).
+``--steps 10 --segment-s 2 --solver ibr.T=2 p1.W=10 p2.W=10`` (see experiments/morphing/README.md).
 The sequence uses the CMapDataset objects when ``../shared/objects/cmap`` (or ``--cmap DIR``,
 or ``$G4G_CMAP_DIR``) holds them, else the built-in stand-ins; the meshes are cached
 (g4g_torch.objects.morph).
@@ -67,7 +67,8 @@ def parse_args(argv=None):
     p.add_argument("--solve-hz", type=float, default=1.0)
     p.add_argument("--control-hz", type=float, default=200.0)
     p.add_argument("--solver", nargs="*", default=[], metavar="KEY=VALUE",
-                   help="GraspSolverCfg fields of the online (warm) solves, e.g. T=2 W1=10")
+                   help="GraspSolverCfg fields of the online (warm) solves, as g4g grasp --solver takes them, "
+                        "e.g. ibr.T=2 p1.W=10")
     p.add_argument("--first-solver", nargs="*", default=[], metavar="KEY=VALUE",
                    help="GraspSolverCfg fields of the first (cold) solve (default: the paper's)")
     p.add_argument("--first-candidates", type=int, default=8)
@@ -120,22 +121,27 @@ def main(argv=None):
     from g4g_torch.objects.model import ObjectModel
     from g4g_torch.objects.morph import BUILTIN_SHAPES
     from g4g_torch.sim.online import OnlineCfg, run_online
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import GraspSolver
+    from g4g_torch.solver.options import parse_options, solver_cfg
     from g4g_torch.util.files import atomic_json
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     prov = provenance("morphing.py", sys.argv[1:] if argv is None else list(argv))
-    solver_kw = _kv(args.solver, "--solver")
-    first_kw = _kv(args.first_solver, "--first-solver")
     online_kw = _kv(args.online, "--online")
     from dataclasses import fields
 
-    for flag, kw, cls in (("--solver", solver_kw, GraspSolverCfg), ("--first-solver", first_kw, GraspSolverCfg),
-                          ("--online", online_kw, OnlineCfg)):
-        bad = sorted(set(kw) - {f.name for f in fields(cls)})
-        if bad:
-            raise SystemExit(f"{flag}: unknown {cls.__name__} field(s) {', '.join(bad)}")
+    bad = sorted(set(online_kw) - {f.name for f in fields(OnlineCfg)})
+    if bad:
+        raise SystemExit(f"--online: unknown OnlineCfg field(s) {', '.join(bad)}")
+    methods = [m.strip() for m in args.method.split(",") if m.strip()]
+    try:  # {method: (the online solves' config, the first solve's)}, checked before the sequence is built
+        solver_kw = parse_options(args.solver, "--solver")
+        first_kw = parse_options(args.first_solver, "--first-solver")
+        cfgs = {m: (solver_cfg(solver_kw, "--solver", method=m), solver_cfg(first_kw, "--first-solver", method=m))
+                for m in methods}
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from None
     if args.shapes == "builtin":
         shapes, source = [ObjectModel.builtin(n, num_surface_samples=1024) for n in BUILTIN_SHAPES], "builtin"
     else:
@@ -154,9 +160,8 @@ def main(argv=None):
     first_video = True
     for robot in [r.strip() for r in args.robot.split(",") if r.strip()]:
         hand = HandModel(robot)
-        for method in [m.strip() for m in args.method.split(",") if m.strip()]:
-            solver = GraspSolver(hand, GraspSolverCfg(method=method, **solver_kw))
-            first = GraspSolver(hand, GraspSolverCfg(method=method, **first_kw))
+        for method in methods:
+            solver, first = (GraspSolver(hand, c) for c in cfgs[method])
             for timing in timings:
                 for seed in [int(s) for s in args.seeds.split(",") if s.strip()]:
                     name = f"{robot}_{method}_{timing}_s{seed}"

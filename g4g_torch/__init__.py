@@ -27,6 +27,10 @@ _logging.getLogger("g4g_torch").addHandler(_logging.NullHandler())
 _LAZY = {
     "GraspSolver": "g4g_torch.solver",
     "GraspSolverCfg": "g4g_torch.solver",
+    "IBRCfg": "g4g_torch.solver",
+    "ALCfg": "g4g_torch.solver",
+    "Player1Cfg": "g4g_torch.solver",
+    "Player2Cfg": "g4g_torch.solver",
     "GraspResult": "g4g_torch.solver",
     "certify": "g4g_torch.solver",
     "HandModel": "g4g_torch.hand.model",

@@ -156,7 +156,7 @@ def test_bench_json():
 @pytest.mark.slow
 def test_bench_workers_and_solver_options():
     r = g4g("bench", "--robot", "barrett", "--batch", "2", "--objects", "cube_small", *FAST, "--workers", "2",
-            "--solver", "p1_escape_margin=0", "--json")
+            "--solver", "p1.escape_margin=0", "--json")
     doc = json.loads(r.stdout)
     assert doc["workers"] == 2 and doc["grasps"] == 4  # each worker solves every object once
     assert doc["objects"]["cube_small"]["grasps"] == 4
@@ -167,8 +167,11 @@ def test_bench_workers_and_solver_options():
 def test_solver_option_errors_name_the_key():
     r = g4g("bench", "--robot", "barrett", "--batch", "1", "--solver", "no_such_field=1", check=False)
     assert r.returncode == 2 and "no_such_field" in r.stderr and "Traceback" not in r.stderr
-    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--solver", "T=abc", check=False)
-    assert r.returncode == 2 and "T='abc'" in r.stderr and "Traceback" not in r.stderr
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--solver", "ibr.T=abc", check=False)
+    assert r.returncode == 2 and "ibr.T='abc'" in r.stderr and "Traceback" not in r.stderr
+    r = g4g("grasp", "--robot", "barrett", "--object", "cube_small", "--solver", "p1_rescue_scale=null", check=False)
+    assert r.returncode == 2 and "--solver p1_rescue_scale: now p1.rescue_scale" in r.stderr
+    assert "Traceback" not in r.stderr
     r = g4g("bench", "--robot", "barrett", "--batch", "1", "--workers", "0", check=False)
     assert r.returncode == 2 and "--workers" in r.stderr
 
@@ -188,16 +191,18 @@ def test_removed_solver_flags_are_refused():
 
 
 def test_grasp_file_records_the_hands_solver_default(tmp_path):
-    """The npz's config_json holds the values the solve used: Allegro's config caps Player 1's
-    inner iterations at 20 where --solver leaves them unset; a --solver value wins."""
+    """The npz's config_json holds the values the solve used, nested as GraspSolverCfg: Allegro's
+    config caps Player 1's inner iterations at 20 where --solver leaves them unset; a --solver
+    value wins."""
     import numpy as np
 
-    for extra, want in (((), 20), (("--solver", "p1_inner_iters=7"), 7)):
+    for extra, want in (((), 20), (("--solver", "p1.inner_iters=7"), 7)):
         out = tmp_path / f"a{want}.npz"
         g4g("grasp", "--robot", "allegro", "--object", "cube_small", "--num", "1", "--method", "player1", *FAST,
             *extra, "--certify-starts", "0", "--out", str(out))
         with np.load(out, allow_pickle=False) as z:
-            assert json.loads(str(z["config_json"]))["p1_inner_iters"] == want
+            stored = json.loads(str(z["config_json"]))
+            assert stored["p1"]["inner_iters"] == want and stored["al"]["inner_iters"] == 30
 
 
 def test_grasp_refuses_a_mis_scaled_mesh_before_solving(tmp_path):
@@ -272,7 +277,7 @@ def test_viz_takes_a_generate_chunk_and_a_folder(tmp_path, capsys):
 
     run = tmp_path / "run"
     generate(GenerateConfig(robot="barrett", objects="cube_small,cylinder_can", grasps_per_object=2, batch_size=2,
-                            method="player1", solver={"num_points": 32, "W1": 2, "inner_iters": 3}), run, progress=False)
+                            method="player1", solver={"num_points": 32, "p1.W": 2, "al.inner_iters": 3}), run, progress=False)
     chunks = chunk_files(run)
     png = tmp_path / "c.png"
     assert main(["viz", str(chunks[0]), "--index", "1", "--out", str(png)]) == 0
@@ -294,12 +299,12 @@ def test_viz_takes_a_generate_chunk_and_a_folder(tmp_path, capsys):
 def test_parse_options_errors_name_the_item():
     from g4g_torch.solver.options import parse_options
 
-    assert parse_options(["T=5", "dtype=float64", "xs=[0.5, 1]", "p1_inner_iters=null",
+    assert parse_options(["ibr.T=5", "dtype=float64", "xs=[0.5, 1]", "p1.inner_iters=null",
                           "tune_malloc=true"], "--solver") == {
-        "T": 5, "dtype": "float64", "xs": [0.5, 1], "p1_inner_iters": None, "tune_malloc": True}
+        "ibr.T": 5, "dtype": "float64", "xs": [0.5, 1], "p1.inner_iters": None, "tune_malloc": True}
     assert parse_options(None, "--solver") == {}
-    for items, needle in ((["T"], "--solver 'T': expected KEY=VALUE"), (["=3"], "key before '=' is empty"),
-                          (["T=1", "T=2"], "--solver T: given twice")):
+    for items, needle in ((["ibr.T"], "--solver 'ibr.T': expected KEY=VALUE"), (["=3"], "key before '=' is empty"),
+                          (["ibr.T=1", "ibr.T=2"], "--solver ibr.T: given twice")):
         with pytest.raises(ValueError, match=needle):
             parse_options(items, "--solver")
 
@@ -307,37 +312,38 @@ def test_parse_options_errors_name_the_item():
 def test_solver_cfg_refuses_unknown_keys_and_wrong_types():
     from g4g_torch.solver.options import solver_cfg
 
-    cfg = solver_cfg({"T": 3, "rho0": 2, "p1_inner_iters": None}, method="player1")
-    assert cfg.T == 3 and cfg.rho0 == 2.0 and isinstance(cfg.rho0, float)
-    assert cfg.method == "player1" and cfg.p1_inner_iters is None
+    cfg = solver_cfg({"ibr.T": 3, "al.rho0": 2, "p1.inner_iters": None}, method="player1")
+    assert cfg.ibr.T == 3 and cfg.al.rho0 == 2.0 and isinstance(cfg.al.rho0, float)
+    assert cfg.method == "player1" and cfg.p1.inner_iters is None
     for opts, needle in (({"no_such_field": 1}, "--solver no_such_field=1: 'no_such_field' is not a GraspSolverCfg field"),
-                         ({"T": "abc"}, "--solver T='abc': T must be an integer, got str 'abc'"),
-                         ({"T": 2.5}, "T=2.5: T must be an integer"),
-                         ({"T": True}, "T=True: T must be an integer"),
-                         ({"rho0": "big"}, "rho0='big': rho0 must be a number"),
+                         ({"ibr.T": "abc"}, "--solver ibr.T='abc': ibr.T must be an integer, got str 'abc'"),
+                         ({"ibr.T": 2.5}, "ibr.T=2.5: ibr.T must be an integer"),
+                         ({"ibr.T": True}, "ibr.T=True: ibr.T must be an integer"),
+                         ({"al.rho0": "big"}, "al.rho0='big': al.rho0 must be a number"),
                          ({"tune_malloc": "yes"}, "tune_malloc='yes': tune_malloc must be true or false"),
-                         ({"p1_inner_iters": "x"}, "p1_inner_iters='x': p1_inner_iters must be an integer or null"),
-                         ({"T": [1, 2]}, "T=[1, 2]: T must be an integer"),
+                         ({"p1.inner_iters": "x"}, "p1.inner_iters='x': p1.inner_iters must be an integer or null"),
+                         ({"ibr.T": [1, 2]}, "ibr.T=[1, 2]: ibr.T must be an integer"),
                          # an option measured not to pay is removed, not kept off (docs/departures.md)
                          ({"p1_warm_start": True}, "'p1_warm_start' is not a GraspSolverCfg field"),
+                         ({"p1.warm_start": True}, "'p1.warm_start' is not a GraspSolverCfg field"),
                          ({"method": "game"}, "'method' is set by its own option"),
-                         ({"T": 0}, "--solver T=0: T must be >= 1")):
+                         ({"ibr.T": 0}, "--solver ibr.T=0: ibr.T must be >= 1")):
         with pytest.raises(ValueError, match=re.escape(needle)):
             solver_cfg(opts, "--solver", method="player1")
-    with pytest.raises(ValueError, match=re.escape("solver option T='abc'")):
+    with pytest.raises(ValueError, match=re.escape("solver option ibr.T='abc'")):
         from g4g_torch.data.generate import GenerateConfig
 
-        GenerateConfig(robot="barrett", solver={"T": "abc"}).solver_cfg()
+        GenerateConfig(robot="barrett", solver={"ibr.T": "abc"}).solver_cfg()
 
 
 def test_solver_cfg_accepts_every_field_at_its_default():
-    """Generic over the dataclass: every field takes its own default, given as JSON would give it."""
-    import dataclasses
-
+    """Generic over the dataclasses: every field, nested ones by their dotted key, takes its own
+    default, given as JSON would give it."""
     from g4g_torch.solver import GraspSolverCfg
-    from g4g_torch.solver.options import parse_options, solver_cfg
+    from g4g_torch.solver.options import as_options, option_keys, parse_options, solver_cfg
 
-    ref = GraspSolverCfg()
-    for f in dataclasses.fields(GraspSolverCfg):
-        item = f"{f.name}={json.dumps(getattr(ref, f.name))}"
-        assert getattr(solver_cfg(parse_options([item], "--solver")), f.name) == getattr(ref, f.name), item
+    ref = as_options(GraspSolverCfg())
+    assert len(ref) == len(option_keys()) == 32
+    for key, value in ref.items():
+        item = f"{key}={json.dumps(value)}"
+        assert as_options(solver_cfg(parse_options([item], "--solver")))[key] == value, item

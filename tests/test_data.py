@@ -11,7 +11,7 @@ from g4g_torch.data.generate import GenerateConfig, chunk_files, generate, read_
 from g4g_torch.objects import load_object
 from g4g_torch.solver import GraspSolver, GraspSolverCfg
 
-FAST = {"num_points": 32, "W1": 2, "inner_iters": 3}
+FAST = {"num_points": 32, "p1.W": 2, "al.inner_iters": 3}
 
 
 def cfg(**kw):
@@ -55,7 +55,7 @@ def test_clouds_are_exactly_the_solvers(runs):
         assert torch.equal(rebuilt[i]["qpos"], stored[i]["qpos"])
     f = chunk_files(runs / "plain")[3]  # cylinder_can, chunk 1
     d = read_chunk(f)
-    res = GraspSolver("barrett", GraspSolverCfg(method="player1", **FAST)).solve(
+    res = GraspSolver("barrett", GraspSolverCfg(method="player1").replace(**FAST)).solve(
         load_object("cylinder_can"), num_grasps=1, seed=int(d["points_seed"]),
         first_index=int(d["points_first_index"]))
     assert torch.equal(rebuilt.clouds(3), res.object_points.float())

@@ -11,23 +11,23 @@ import pytest
 import torch
 
 from g4g_torch.objects import load_object
-from g4g_torch.solver import GraspSolver, GraspSolverCfg
+from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def test_batched_is_the_default_and_torch_is_selectable():
     cfg = GraspSolverCfg()
-    assert cfg.inner_solver == "batched"
+    assert cfg.al.inner_solver == "batched"
     assert cfg.p1_settings().inner == "batched" and cfg.p2_settings().inner == "batched"
-    b = GraspSolverCfg(inner_solver="torch")
+    b = GraspSolverCfg(al=ALCfg(inner_solver="torch"))
     assert b.p1_settings().inner == "torch" and b.p2_settings().inner == "torch"
-    with pytest.raises(ValueError, match="inner_solver.*'newton'"):
-        GraspSolver("barrett", GraspSolverCfg(inner_solver="newton"))
+    with pytest.raises(ValueError, match="al.inner_solver.*'newton'"):
+        GraspSolver("barrett", GraspSolverCfg(al=ALCfg(inner_solver="newton")))
 
 
 def _players(inner):
-    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", inner_solver=inner))
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", al=ALCfg(inner_solver=inner)))
     return s, s.prepare(load_object("cube_small"), 1, 3)
 
 
@@ -62,9 +62,10 @@ def test_player1_reaches_the_same_optimal_value_with_both_inner_solvers():
 _INDEPENDENCE = textwrap.dedent("""
     import json, sys
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg, IBRCfg
     method, mixed = sys.argv[1], int(sys.argv[2])
-    s = GraspSolver("barrett", GraspSolverCfg(method=method, dtype="float64", T=2, inner_solver="batched"))
+    s = GraspSolver("barrett", GraspSolverCfg(method=method, dtype="float64", ibr=IBRCfg(T=2),
+                                              al=ALCfg(inner_solver="batched")))
     cube, can, mug = load_object("cube_small"), load_object("cylinder_can"), load_object("mug")
     alone = s.solve(cube, num_grasps=1, seed=7, first_index=5).qpos[0]
     eight = s.solve(cube, num_grasps=8, seed=7).qpos[5]
@@ -99,8 +100,8 @@ _STREAM = textwrap.dedent("""
     import torch
     from g4g_torch.objects import load_object
     from g4g_torch.solver import GraspSolver, GraspSolverCfg
-    s = GraspSolver("barrett", GraspSolverCfg(dtype="float64", T=3, inner_solver="batched", num_points=128,
-                                              inner_iters=10, W1=6, W2=6, p2_starts=4))
+    s = GraspSolver("barrett", GraspSolverCfg(dtype="float64", num_points=128).replace(**{
+        "ibr.T": 3, "al.inner_solver": "batched", "al.inner_iters": 10, "p1.W": 6, "p2.W": 6, "p2.starts": 4}))
     cube, can, mug = load_object("cube_small"), load_object("cylinder_can"), load_object("mug")
     units = [(cube, 7, 2, 3), (can, 1, 0, 2), (mug, 2, 0, 4)]
     got, order, active = {}, [], []
@@ -138,7 +139,7 @@ _GENERATE = textwrap.dedent("""
     for bs in (1, 3, 5):
         d = sys.argv[1] + f"/bs{bs}"
         generate(GenerateConfig(robot="barrett", objects="cube_small", grasps_per_object=5, batch_size=bs,
-                                method="player1", seed=3, solver={"dtype": "float64", "inner_solver": "batched"}), d,
+                                method="player1", seed=3, solver={"dtype": "float64", "al.inner_solver": "batched"}), d,
                  progress=False)
         out[bs] = np.concatenate([read_chunk(f)["qpos"] for f in sorted(chunk_files(d),
                                   key=lambda p: int(p.stem.split("_")[1]))])
@@ -164,7 +165,7 @@ _PACK = textwrap.dedent("""
         d = sys.argv[1] + f"/sb{sb}"
         r = generate(GenerateConfig(robot="barrett", objects="cube_small,cylinder_can,mug", grasps_per_object=4,
                                     batch_size=2, solve_batch=sb, method="player1", seed=3,
-                                    solver={"dtype": "float64", "inner_solver": "batched"}), d, progress=False)
+                                    solver={"dtype": "float64", "al.inner_solver": "batched"}), d, progress=False)
         assert r.units_written == 6 and not r.failed
         out[str(sb)] = np.concatenate([read_chunk(f)["qpos"] for f in sorted(chunk_files(d))])
     print(json.dumps(float(np.abs(out["None"] - out["12"]).max())))
@@ -177,8 +178,8 @@ _STREAM_GENERATE = textwrap.dedent("""
     from g4g_torch.data.generate import GenerateConfig, generate
     from g4g_torch.data.schema import chunk_files, read_chunk
     out = {}
-    small = {"dtype": "float64", "inner_solver": "batched", "T": 2, "num_points": 128, "inner_iters": 10,
-             "W1": 6, "W2": 6, "p2_starts": 4}
+    small = {"dtype": "float64", "al.inner_solver": "batched", "ibr.T": 2, "num_points": 128, "al.inner_iters": 10,
+             "p1.W": 6, "p2.W": 6, "p2.starts": 4}
     for sb in (None, 3):
         d = sys.argv[1] + f"/sb{sb}"
         r = generate(GenerateConfig(robot="barrett", objects="cube_small,mug", grasps_per_object=4, batch_size=2,

@@ -12,8 +12,8 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 EXP = REPO / "experiments"
-SMALL = ["--solver", "num_points=96", "--solver", "inner_iters=10", "--solver", "W1=6", "--solver", "W2=6",
-         "--solver", "T=2"]
+SMALL = ["--solver", "num_points=96", "--solver", "al.inner_iters=10", "--solver", "p1.W=6", "--solver", "p2.W=6",
+         "--solver", "ibr.T=2"]
 
 
 def _module(name):
@@ -29,7 +29,7 @@ def _module(name):
 
 def _compare_args(out, *extra):
     return ["--out", str(out), "--hands", "barrett", "--objects", "cube_small", "--grasps", "2", "--methods",
-            "player1", "--variant", "stiff", "method=player1", "p1_rescue_scale=100.0", "--certify-starts", "2",
+            "player1", "--variant", "stiff", "method=player1", "p1.rescue_scale=100.0", "--certify-starts", "2",
             "--draws", "200", "--sim", "grasp_s=0.5", "--sim", "push_s=0.5", *SMALL, *extra]
 
 
@@ -56,7 +56,7 @@ def test_compare_report_matches_the_runs_grasps(compare_run):
     assert prov["commit"] and prov["version"] and prov["date"].endswith("Z")
     assert prov["hardware"]["cpu_count"] >= 1 and prov["hardware"]["processor"]
     assert [p["command"] for p in rep["runs_made_by"]] == [prov["command"]]
-    assert rep["baseline"] == "player1" and rep["variants"]["stiff"]["solver"]["p1_rescue_scale"] == 100.0
+    assert rep["baseline"] == "player1" and rep["variants"]["stiff"]["solver"]["p1.rescue_scale"] == 100.0
     res = rep["results"]["barrett"]
     assert list(res) == ["player1", "stiff"]
     for v in ("player1", "stiff"):
@@ -95,7 +95,7 @@ def test_compare_resumes_and_refuses_another_config(compare_run, capsys):
     assert np.array_equal(np.load(gone)["qpos"], qpos)
     assert len(json.loads((out / "commands.json").read_text())) == 2
     with pytest.raises(SystemExit, match="another config"):
-        C.main(_compare_args(out, "--solver", "p2_starts=2"))
+        C.main(_compare_args(out, "--solver", "p2.starts=2"))
 
 
 def test_compare_solve_batch_streams_the_units_across_objects(tmp_path):
@@ -109,15 +109,31 @@ def test_compare_solve_batch_streams_the_units_across_objects(tmp_path):
     assert st["complete"] and st["grasps"] == 4 and st["objects"] == 2
 
 
+def test_compare_overrides_read_the_nested_solver_config():
+    """The report's solver settings: the stored (nested) config's values that differ from the
+    defaults, by dotted key; the flat config of an older version is a clear error."""
+    import dataclasses
+
+    from g4g_torch.solver import GraspSolverCfg
+
+    C = _module("compare")
+    cfg = GraspSolverCfg(method="player1").replace(**{"p1.rescue_scale": None, "ibr.T": 3, "threads": 4})
+    stored = json.loads(json.dumps(dataclasses.asdict(cfg), default=str))
+    assert C._overrides(stored) == {"p1.rescue_scale": None, "ibr.T": 3}
+    with pytest.raises(ValueError, match=r"older g4g_torch, flat \(W1, ...; now p1.W"):
+        C._overrides({"method": "game", "W1": 100})
+
+
 @pytest.mark.parametrize("extra, message", [
     (["--variant", "bad", "no_such_field=1"], "no_such_field"),
+    (["--variant", "old", "p1_rescue_scale=null"], "p1_rescue_scale: now p1.rescue_scale"),
     (["--solver", "method=game"], "method"),
     (["--methods", "player2"], "player2"),
-    (["--solver", "T=zero"], "T"),
+    (["--solver", "ibr.T=zero"], "ibr.T"),
     (["--hands", "nohand"], "nohand"),
     (["--objects", "no/such/folder"], "no/such/folder"),
     (["--solve-batch", "0"], "--solve-batch"),
-    (["--solve-batch", "4", "--solver", "inner_solver=torch"], "inner_solver"),
+    (["--solve-batch", "4", "--solver", "al.inner_solver=torch"], "al.inner_solver"),
 ])
 def test_compare_names_bad_options(tmp_path, capsys, extra, message):
     C = _module("compare")

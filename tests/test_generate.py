@@ -15,7 +15,7 @@ from g4g_torch.data.generate import (FORMAT, TIMING_KEYS, GenerateConfig, Resume
 
 REPO = Path(__file__).resolve().parents[1]
 OBJECTS = "cube_small,cylinder_can"
-FAST = {"num_points": 32, "W1": 2, "inner_iters": 3}  # tiny solves: the data path is under test, not the solver
+FAST = {"num_points": 32, "p1.W": 2, "al.inner_iters": 3}  # tiny solves: the data path is under test, not the solver
 
 
 def cfg(**kw):
@@ -156,8 +156,8 @@ def test_cli_resume_with_other_config_is_a_clear_error(base_run):
 
     out, _ = base_run
     rc = main(["generate", "--robot", "barrett", "--objects", OBJECTS, "--grasps-per-object", "3", "--out",
-               str(out), "--method", "player1", "--batch-size", "2", "--points", "32", "--solver", "W1=2",
-               "--solver", "inner_iters=3", "--seed", "5", "--resume", "--no-progress"])
+               str(out), "--method", "player1", "--batch-size", "2", "--points", "32", "--solver", "p1.W=2",
+               "--solver", "al.inner_iters=3", "--seed", "5", "--resume", "--no-progress"])
     assert rc == 2
 
 
@@ -228,7 +228,7 @@ def test_hdf5_holds_the_same_data(base_run, tmp_path):
 @pytest.mark.slow
 def test_kill_9_mid_run_then_resume_is_identical(tmp_path):
     """A real interrupt: the CLI is killed with SIGKILL after its first chunk file appears."""
-    slow = ["--solver", "W1=3", "--points", "64"]  # ~0.5 s a chunk, so the kill lands mid-run
+    slow = ["--solver", "p1.W=3", "--points", "64"]  # ~0.5 s a chunk, so the kill lands mid-run
     args = ["generate", "--robot", "barrett", "--objects", OBJECTS, "--grasps-per-object", "3", "--batch-size",
             "1", "--method", "player1", "--seed", "3", "--no-progress", *slow]
     out = tmp_path / "killed"
@@ -252,7 +252,7 @@ def test_kill_9_mid_run_then_resume_is_identical(tmp_path):
     assert s["status"] == "complete" and s["units_done"] == 6 and s["units_written"] == 6 - n_killed
     ref = tmp_path / "ref"
     c = GenerateConfig(robot="barrett", objects=OBJECTS, grasps_per_object=3, batch_size=1, method="player1",
-                       seed=3, solver={"W1": 3, "num_points": 64})
+                       seed=3, solver={"p1.W": 3, "num_points": 64})
     run(ref, c)
     assert_same_run(ref, out)
 
@@ -326,9 +326,9 @@ def test_resume_refuses_a_run_of_the_old_chunk_format(base_run, tmp_path):
 
 
 def test_solve_batch_needs_the_batched_inner_solver():
-    with pytest.raises(ValueError, match="inner_solver='batched'"):
-        GenerateConfig(robot="barrett", solve_batch=64, solver={"inner_solver": "torch"})
+    with pytest.raises(ValueError, match="al.inner_solver='batched'"):
+        GenerateConfig(robot="barrett", solve_batch=64, solver={"al.inner_solver": "torch"})
     with pytest.raises(ValueError, match="solve_batch must be None or a positive int"):
         GenerateConfig(robot="barrett", solve_batch=0)
     assert GenerateConfig(robot="barrett", solve_batch=64).solve_batch == 64  # the default solver
-    assert GenerateConfig(robot="barrett", solve_batch=64, solver={"inner_solver": "batched"}).solve_batch == 64
+    assert GenerateConfig(robot="barrett", solve_batch=64, solver={"al.inner_solver": "batched"}).solve_batch == 64

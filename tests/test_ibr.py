@@ -7,7 +7,7 @@ import torch
 
 from g4g_torch.game.ibr import STATUS_NAMES, IBRSettings, ibr
 from g4g_torch.objects import ObjectModel
-from g4g_torch.solver import GraspSolver, GraspSolverCfg
+from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg, IBRCfg, Player1Cfg, Player2Cfg
 
 DT = torch.float64
 
@@ -139,7 +139,7 @@ def test_trace_has_nan_after_stop():
 
 # ---------------------------------------------------------------- the real solver, small settings
 
-SMALL = dict(num_points=96, T=2, inner_iters=8, W1=6, W2=6, p2_starts=4)
+SMALL = dict(num_points=96, ibr=IBRCfg(T=2), al=ALCfg(inner_iters=8), p1=Player1Cfg(W=6), p2=Player2Cfg(W=6, starts=4))
 
 
 @pytest.fixture(scope="module")
@@ -213,9 +213,9 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
     shared torch.optim.LBFGS; the per-grasp solver ends none of them inside, so the scene uses
     the former (the rescue does not depend on the inner solver)."""
     sphere = ObjectModel.builtin("sphere")
-    kw = dict(method="player1", W1=6, inner_solver="torch")
-    plain = GraspSolver("allegro", GraspSolverCfg(p1_rescue_scale=None, **kw))
-    rescue = GraspSolver("allegro", GraspSolverCfg(p1_rescue_scale=10.0, **kw))
+    kw = dict(method="player1", al=ALCfg(inner_solver="torch"))
+    plain = GraspSolver("allegro", GraspSolverCfg(p1=Player1Cfg(W=6, rescue_scale=None), **kw))
+    rescue = GraspSolver("allegro", GraspSolverCfg(p1=Player1Cfg(W=6, rescue_scale=10.0), **kw))
     points, centre, state, omega0 = plain.prepare(sphere, 6, seed=6)
     a = plain.player1.solve(state, omega0, points, centre, None)
     b = rescue.player1.solve(state, omega0, points, centre, None)
@@ -226,8 +226,8 @@ def test_player1_rescue_re_solves_penetrating_samples_only():
     assert int((pen_b > 1e-3).sum()) < int((pen_a > 1e-3).sum())
     fine = pen_a <= 1e-4
     assert torch.equal(a.omega[fine], b.omega[fine])
-    with pytest.raises(ValueError, match="rescue_scale"):
-        GraspSolver("barrett", GraspSolverCfg(p1_rescue_scale=-1.0))
+    with pytest.raises(ValueError, match="p1.rescue_scale must be > 0 or None, got -1.0"):
+        GraspSolver("barrett", GraspSolverCfg(p1=Player1Cfg(rescue_scale=-1.0)))
 
 
 def test_prepare_with_normals_gives_the_same_draws(cube):
@@ -291,7 +291,7 @@ def test_solver_leaves_the_callers_hand_as_it_was():
 
 
 def test_hand_config_caps_player1_inner_iterations():
-    """GraspSolverCfg.p1_inner_iters = None takes inner_iters capped at the hand config's
+    """GraspSolverCfg.p1.inner_iters = None takes al.inner_iters capped at the hand config's
     solver.p1_inner_iters (the shipped Allegro's 20); a value set in the cfg wins; the caller's cfg
     is not changed."""
     import dataclasses
@@ -300,12 +300,13 @@ def test_hand_config_caps_player1_inner_iterations():
 
     cfg = GraspSolverCfg()
     assert GraspSolver("allegro", cfg).player1.settings.inner_iters == 20
-    assert cfg.p1_inner_iters is None
-    assert GraspSolver("barrett", cfg).player1.settings.inner_iters == cfg.inner_iters == 30
+    assert cfg.p1.inner_iters is None
+    assert GraspSolver("barrett", cfg).player1.settings.inner_iters == cfg.al.inner_iters == 30
     h = HandModel("barrett")
     h.config = dataclasses.replace(h.config, solver={"p1_inner_iters": 12})
     s = GraspSolver(h, cfg)
-    assert s.cfg.p1_inner_iters == 12 and s.player1.settings.inner_iters == 12
-    assert s.player2.settings.inner_iters == 30  # Player 2 keeps inner_iters
-    assert GraspSolver(h, GraspSolverCfg(inner_iters=8)).player1.settings.inner_iters == 8
-    assert GraspSolver(h, GraspSolverCfg(p1_inner_iters=25)).player1.settings.inner_iters == 25
+    assert s.cfg.p1.inner_iters == 12 and s.player1.settings.inner_iters == 12
+    assert cfg.p1.inner_iters is None and s.cfg.p1 is not cfg.p1 and s.cfg.al is not cfg.al
+    assert s.player2.settings.inner_iters == 30  # Player 2 keeps al.inner_iters
+    assert GraspSolver(h, GraspSolverCfg(al=ALCfg(inner_iters=8))).player1.settings.inner_iters == 8
+    assert GraspSolver(h, GraspSolverCfg(p1=Player1Cfg(inner_iters=25))).player1.settings.inner_iters == 25

@@ -101,7 +101,7 @@ def test_cheap_imports_do_not_pull_heavy_packages(stmt, forbidden):
 def test_lazy_names_resolve():
     import g4g_torch
 
-    assert g4g_torch.GraspSolverCfg().T == 10
+    assert g4g_torch.GraspSolverCfg().ibr.T == 10
     assert "mug" in g4g_torch.BUILTIN_OBJECTS
     with pytest.raises(AttributeError):
         g4g_torch.no_such_name

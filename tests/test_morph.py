@@ -114,11 +114,12 @@ def test_default_shapes_uses_the_cmap_objects(reference_dir):
 def test_warm_start_from_a_solved_grasp_stays_near_it():
     import torch
 
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg, IBRCfg, Player1Cfg, Player2Cfg
     from g4g_torch.util.se3 import matrix_to_quaternion
 
     obj = ObjectModel.builtin("cylinder_can", num_surface_samples=2048)
-    solver = GraspSolver("barrett", GraspSolverCfg(T=2, W1=10, W2=5, inner_iters=10, num_points=128, p2_starts=1))
+    solver = GraspSolver("barrett", GraspSolverCfg(num_points=128, ibr=IBRCfg(T=2), al=ALCfg(inner_iters=10),
+                                                   p1=Player1Cfg(W=10), p2=Player2Cfg(W=5, starts=1)))
     r = solver.solve(obj, num_grasps=1, seed=0)
     # the start is exactly the given configuration
     _, _, state, omega0 = solver.prepare(obj, 1, 0, init=r)
@@ -166,10 +167,11 @@ def test_warm_start_from_a_solved_grasp_stays_near_it():
 @pytest.mark.sim
 def test_online_loop_smoke(tmp_path):
     from g4g_torch.sim.online import OnlineCfg, build_online_scene, run_online, set_frame
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg, IBRCfg, Player1Cfg, Player2Cfg
 
     shapes, seq = _seq(tmp_path, names=("cube_large", "sphere"), steps=2)
-    solver = GraspSolver("barrett", GraspSolverCfg(T=1, W1=3, W2=3, inner_iters=5, num_points=64, p2_starts=1))
+    solver = GraspSolver("barrett", GraspSolverCfg(num_points=64, ibr=IBRCfg(T=1), al=ALCfg(inner_iters=5),
+                                                   p1=Player1Cfg(W=3), p2=Player2Cfg(W=3, starts=1)))
     cfg = OnlineCfg(segment_s=1.0, grasp_s=0.3, settle_s=0.2, hold_s=0.3, first_candidates=2, timing="realtime",
                     num_surface_samples=512)
     # only the current mesh's pieces collide

@@ -320,9 +320,9 @@ def test_player1_sparse_solve_equals_dense(barrett, delta, escape_points):
     each escape's arg-min pair) drives the same solve as the dense terms, from starts with
     penetration and self-collision."""
     from g4g_torch.objects import ObjectModel
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg, Player1Cfg
 
-    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", p1_escape_points=escape_points))
+    s = GraspSolver(barrett, GraspSolverCfg(dtype="float64", p1=Player1Cfg(escape_points=escape_points)))
     B = 4
     points, centre, state, omega0 = s.prepare(ObjectModel.builtin("cube_small"), B, 0)
     gen = torch.Generator().manual_seed(5)

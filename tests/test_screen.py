@@ -147,11 +147,12 @@ def test_player1_with_the_cached_screening_equals_the_full_screening(robot):
     # order of floating-point sums, which a solve's path amplifies (to 2.5e-5 rad on ShadowHand's
     # mug, seed 1; the terms and gradients themselves agree to rounding: the tests below)
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg, Player1Cfg
 
     out = []
     for margin in (3e-3, None):
-        s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", screen_margin=margin, num_points=128, W1=3))
+        s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", num_points=128,
+                                              al=ALCfg(screen_margin=margin), p1=Player1Cfg(W=3)))
         out.append(s.solve(load_object("mug"), num_grasps=3, seed=1))
     assert torch.allclose(out[0].qpos, out[1].qpos, atol=1e-4, rtol=0)
     assert torch.allclose(out[0].J, out[1].J, rtol=1e-4)
@@ -182,10 +183,10 @@ def test_inner_stand_ins_equal_the_dense_terms_along_a_walk(monkeypatch, player,
     # is the certificate's.)
     import g4g_torch.game.players as P
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg, Player1Cfg
 
-    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", num_points=128, W1=2,
-                                              p1_escape_points=None))
+    s = GraspSolver("barrett", GraspSolverCfg(method="player1", dtype="float64", num_points=128,
+                                              p1=Player1Cfg(W=2, escape_points=None)))
     s.player2.contact_tol = contact_tol
     obj = load_object("mug")
     r = s.solve(obj, num_grasps=3, seed=1)
@@ -223,9 +224,9 @@ def test_player1_stand_in_holds_the_colliding_self_pairs_along_a_walk(monkeypatc
     # cache answers some of the steps without a new screen
     import g4g_torch.game.players as P
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg, Player1Cfg
 
-    s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", num_points=128, W1=2))
+    s = GraspSolver(robot, GraspSolverCfg(method="player1", dtype="float64", num_points=128, p1=Player1Cfg(W=2)))
     points, centre, state, omega0 = s.prepare(load_object("mug"), 3, 1)
     omega0 = omega0.clone()
     close = -1.0 if robot == "barrett" else 1.0  # Barrett's fingers flex towards their lower limits

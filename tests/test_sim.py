@@ -387,7 +387,7 @@ def generated(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("gen") / "run"
     generate(GenerateConfig(robot="barrett", objects="cube_small,cylinder_can", grasps_per_object=2, batch_size=2,
-                            method="player1", solver={"num_points": 32, "W1": 2, "inner_iters": 3}), out,
+                            method="player1", solver={"num_points": 32, "p1.W": 2, "al.inner_iters": 3}), out,
              progress=False)
     return out
 

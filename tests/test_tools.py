@@ -39,7 +39,7 @@ def test_profile_game_tool():
 def test_p1_block_failures_tool():
     import json
 
-    small = ["T=2", "num_points=96", "inner_iters=8", "W1=6", "W2=6"]
+    small = ["ibr.T=2", "num_points=96", "al.inner_iters=8", "p1.W=6", "p2.W=6"]
     r = subprocess.run([sys.executable, str(REPO / "tools" / "p1_block_failures.py"), "--robot", "barrett",
                         "--object", "cube_small", "--num", "2"] + [a for kv in small for a in ("--solver", kv)],
                        capture_output=True, text=True, timeout=600)

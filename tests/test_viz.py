@@ -14,7 +14,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before any import of mujoco in this
 
 CHROMIUM = next((p for p in (shutil.which("chromium"), shutil.which("chromium-browser"),
                              shutil.which("google-chrome")) if p), None)
-FAST = ["--points", "32", "--solver", "W1=2", "--solver", "inner_iters=3"]
+FAST = ["--points", "32", "--solver", "p1.W=2", "--solver", "al.inner_iters=3"]
 
 
 def _egl_ok():

@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     import torch
 
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg
 
     try:
         batches = [int(b) for b in a.batches.split(",")]
@@ -52,7 +52,8 @@ def main(argv=None) -> int:
     objs = [load_object(o) for o in a.objects.split(",")]
     rows = []
     for robot in a.robots.split(","):
-        solvers = {i: GraspSolver(robot, GraspSolverCfg(method=a.method, inner_solver=i)) for i in a.inner.split(",")}
+        solvers = {i: GraspSolver(robot, GraspSolverCfg(method=a.method, al=ALCfg(inner_solver=i)))
+                   for i in a.inner.split(",")}
         for s in solvers.values():
             s.solve(objs[0], num_grasps=2, seed=999)  # warm-up
         for B in batches:

@@ -48,7 +48,7 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory() as d:
             cfg = GenerateConfig(robot=a.robot, objects=a.objects, grasps_per_object=a.grasps_per_object,
                                  batch_size=a.batch_size, solve_batch=sb, method=a.method, seed=0,
-                                 solver={"inner_solver": a.inner})
+                                 solver={"al.inner_solver": a.inner})
             t0 = time.perf_counter()
             r = generate(cfg, d, progress=False)
             wall = time.perf_counter() - t0

@@ -21,10 +21,10 @@ import sys
 
 def _profile(a) -> dict:
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg
 
     obj = load_object(a.object)
-    s = GraspSolver(a.robot, GraspSolverCfg(method=a.method, inner_solver=a.inner))
+    s = GraspSolver(a.robot, GraspSolverCfg(method=a.method, al=ALCfg(inner_solver=a.inner)))
     s.solve(obj, num_grasps=2, seed=999)
     pr = cProfile.Profile()
     pr.enable()
@@ -52,12 +52,12 @@ def _profile(a) -> dict:
 
 def _dependence(a) -> dict:
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import ALCfg, GraspSolver, GraspSolverCfg
 
     cube, can, mug = load_object("cube_small"), load_object("cylinder_can"), load_object("mug")
     out = {"robot": a.robot, "method": a.method}
     for inner in ("torch", "batched"):
-        s = GraspSolver(a.robot, GraspSolverCfg(method=a.method, dtype="float64", inner_solver=inner))
+        s = GraspSolver(a.robot, GraspSolverCfg(method=a.method, dtype="float64", al=ALCfg(inner_solver=inner)))
         alone = s.solve(cube, num_grasps=1, seed=7, first_index=5).qpos[0]
         eight = s.solve(cube, num_grasps=8, seed=7).qpos[5]
         mixed = s.solve_units([(can, 1, 0, 28), (cube, 7, 0, 8), (mug, 2, 0, 28)])[1].qpos[5]

@@ -2,9 +2,9 @@
 """How often does Player 1 fail to block Player 2's escape, and why? Plays one batch of games and
 checks every Player-1 answer to a nonzero escape at its end (exact terms, all points).
 
-    python tools/p1_block_failures.py --robot shadow --object mug --num 16 [--solver p1_escape_margin=0]
+    python tools/p1_block_failures.py --robot shadow --object mug --num 16 [--solver p1.escape_margin=0]
 
-Per answer: the block failed (escape violation above C_tol), the hand penetrates the nominal object
+Per answer: the block failed (escape violation above p1.C_tol), the hand penetrates the nominal object
 (by more than 0.1 mm), and the escape's arg-min primitive is itself inside the nominal object at its
 arg-min point (a trailing contact: the object moves away from it, so blocking there means staying
 inside the nominal object), and the failed blocks by the escape's arg-min primitive. Prints one
@@ -20,9 +20,9 @@ def main(argv=None) -> int:
 
     from g4g_torch.game import energies as E
     from g4g_torch.game import players
-    from g4g_torch.solver.options import parse_options as _parse_options
+    from g4g_torch.solver.options import parse_options, solver_cfg
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import GraspSolver
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--robot", default="shadow")
@@ -31,7 +31,11 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--solver", action="append", default=[], metavar="KEY=VALUE")
     args = ap.parse_args(argv)
-    cfg = GraspSolverCfg(**_parse_options(args.solver, "--solver"))
+    try:
+        cfg = solver_cfg(parse_options(args.solver, "--solver"), "--solver")
+    except ValueError as e:
+        print(f"p1_block_failures: {e}", file=sys.stderr)
+        return 2
     solver = GraspSolver(args.robot, cfg)
     answers = []
     orig = players.Player1.solve
@@ -47,7 +51,7 @@ def main(argv=None) -> int:
         res = solver.solve(load_object(args.object), num_grasps=args.num, seed=args.seed)
     finally:
         players.Player1.solve = orig
-    tol = cfg.C_tol
+    tol = cfg.p1.C_tol
     conf = solver.hand.config
     prim_names = [f"sphere {sp.frame}" for sp in conf.spheres] + \
         [f"link {e.frames[0]}-{e.frames[1]}" for e in conf.ellipsoids]

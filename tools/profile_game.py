@@ -4,7 +4,7 @@ the share of the batch still running in them, counts how Player 1's solves end (
 taken, answers left inside the object), and prints the top functions.
 
     python tools/profile_game.py --robot barrett --object cube_small --num 8 --rounds 3 [--dtype float64]
-        [--solver KEY=VALUE ...]   (GraspSolverCfg fields, JSON values, as g4g grasp --solver)
+        [--solver KEY=VALUE ...]   (GraspSolverCfg fields, dotted for a group's, as g4g grasp --solver)
 """
 import argparse
 import cProfile
@@ -19,7 +19,7 @@ def main(argv=None) -> int:
 
     from g4g_torch.game import players
     from g4g_torch.objects import load_object
-    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+    from g4g_torch.solver import GraspSolver
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--robot", default="barrett")
@@ -32,16 +32,13 @@ def main(argv=None) -> int:
     ap.add_argument("--top", type=int, default=12)
     ap.add_argument("--solver", action="append", metavar="KEY=VALUE", help="a GraspSolverCfg field (repeatable)")
     args = ap.parse_args(argv)
-    from g4g_torch.solver.options import parse_options as _parse_options
+    from g4g_torch.solver.options import parse_options, solver_cfg
 
     try:
-        extra = _parse_options(args.solver, "--solver")
-        bad = [k for k in extra if k not in GraspSolverCfg.__dataclass_fields__ or k in ("method", "T", "dtype")]
-        if bad:
-            raise ValueError(f"--solver {bad[0]}: not a GraspSolverCfg field to set here")
+        fixed = {"method": args.method, "ibr.T": args.rounds}
         if args.dtype is not None:
-            extra["dtype"] = args.dtype
-        cfg = GraspSolverCfg(method=args.method, T=args.rounds, **extra)
+            fixed["dtype"] = args.dtype
+        cfg = solver_cfg(parse_options(args.solver, "--solver"), "--solver", **fixed)
     except ValueError as e:
         print(f"profile_game: {e}", file=sys.stderr)
         return 2
@@ -117,7 +114,7 @@ def main(argv=None) -> int:
           f"{total:.2f} s ({total / args.num:.3f} s per grasp); Player 1 {spent['Player1'] / total:.0%}, "
           f"Player 2 {spent['Player2'] / total:.0%}, autograd backward {backward / total:.0%}; "
           f"status {res.status_counts()}")
-    full = {"Player1": args.num, "Player2": args.num * solver.cfg.p2_starts}  # P2's rows: samples x starts
+    full = {"Player1": args.num, "Player2": args.num * solver.cfg.p2.starts}  # P2's rows: samples x starts
     for name, lo, hi in [("<= 10 %", 0.0, 0.1), ("10-50 %", 0.1, 0.5), ("> 50 %", 0.5, 1.0)]:
         sel = [x for x in inner if lo * full[x[0]] < x[1] <= hi * full[x[0]]]
         ev, sec = sum(x[2] for x in sel), sum(x[3] for x in sel)

@@ -36,16 +36,17 @@ def parse_options(items, flag):
 
 def solver_cfg(args):
     """The GraspSolverCfg of a subcommand's solver flags (:func:`add_solver_args`): each flag sets
-    its field, ``--solver KEY=VALUE`` any other (checked by :mod:`g4g_torch.solver.options`)."""
+    its field, ``--solver KEY=VALUE`` any other (dotted for a group's field, ``p1.rescue_scale``;
+    checked by :mod:`g4g_torch.solver.options`)."""
     from g4g_torch.solver.options import solver_cfg as make
 
     kw = dict(method=args.method, device=args.device, num_points=args.points, threads=args.threads)
     if getattr(args, "p2_starts", None):
-        kw["p2_starts"] = args.p2_starts
+        kw["p2.starts"] = args.p2_starts
     if getattr(args, "memory", None):
-        kw["p1_memory"] = args.memory
+        kw["p1.memory"] = args.memory
     if getattr(args, "rounds", None):
-        kw["T"] = args.rounds
+        kw["ibr.T"] = args.rounds
     return make(parse_options(getattr(args, "solver", None), "--solver"), "--solver", **kw)
 
 
@@ -68,5 +69,6 @@ def add_solver_args(p):
     p.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (default 1: the tensors are small, one thread is fastest)")
     p.add_argument("--solver", action="append", metavar="KEY=VALUE",
-                   help="any other GraspSolverCfg field, e.g. p1_rescue_scale=null (repeatable)")
+                   help="any other GraspSolverCfg field, dotted for a group's (ibr., al., p1., p2.), "
+                        "e.g. p1.rescue_scale=null or dtype=float64 (repeatable)")
     p.add_argument("--json", action="store_true")

@@ -23,11 +23,11 @@ def cmd_generate(args) -> int:
     if args.points is not None:
         solver["num_points"] = args.points
     if args.p2_starts:
-        solver["p2_starts"] = args.p2_starts
+        solver["p2.starts"] = args.p2_starts
     if args.memory:
-        solver["p1_memory"] = args.memory
+        solver["p1.memory"] = args.memory
     if args.rounds:
-        solver["T"] = args.rounds
+        solver["ibr.T"] = args.rounds
     if args.threads is not None:
         if args.threads < 1:
             raise ValueError(f"--threads must be >= 1, got {args.threads}")
@@ -72,7 +72,7 @@ def register(subparsers):
                    help="grasps solved at once across objects (chunks stay --batch-size): the game "
                         "runs on N slots, a finished grasp's slot taking the next one; Player1 packs "
                         "chunks into solves of at most N. Needs the default inner solver (not --solver "
-                        "inner_solver=torch), with which the data do not depend on it")
+                        "al.inner_solver=torch), with which the data do not depend on it")
     p.add_argument("--label-sim", action="store_true", help="label each grasp by simulation (g4g_torch.sim.evaluate)")
     p.add_argument("--sim", action="append", metavar="KEY=VALUE", help="a SimConfig field (repeatable)")
     p.add_argument("--seed", type=int, default=0)
@@ -95,7 +95,8 @@ def register(subparsers):
     p.add_argument("--memory", type=int, default=None, help="past escapes Player 1 blocks at once")
     p.add_argument("--rounds", type=int, default=None, help="IBR rounds T (default 10)")
     p.add_argument("--solver", action="append", metavar="KEY=VALUE",
-                   help="any other GraspSolverCfg field, e.g. inner_iters=10 (repeatable)")
+                   help="any other GraspSolverCfg field, dotted for a group's (ibr., al., p1., p2.), "
+                        "e.g. al.inner_iters=10 (repeatable)")
     p.add_argument("--threads", type=int, default=None, help="torch CPU threads per solve (default 1)")
     p.add_argument("--tensorboard", default=None, help="log per-chunk scalars to this TensorBoard folder")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",

@@ -54,7 +54,7 @@ def cmd_grasp(args) -> int:
         "status_counts": res.status_counts(), "seconds": res.seconds,
         "grasps_per_second": res.num / res.seconds, "seconds_per_grasp": res.seconds / res.num,
         "escape_median": None if escape is None else finite(np.median(escape)),
-        "firm_fraction": None if escape is None else float(np.mean(escape < cfg.ibr_eps)),
+        "firm_fraction": None if escape is None else float(np.mean(escape < cfg.ibr.eps)),
         "certificate_contact_tol": None if escape is None else cert_tol,
         "stuck": None if escape is None else int(np.sum(~np.isfinite(escape))),
         "samples": [{"root_pose": res.root_pos[i].tolist() + res.root_quat[i].tolist(),
@@ -66,7 +66,7 @@ def cmd_grasp(args) -> int:
     text = (f"{res.robot} / {obj.name} / {cfg.method}: {res.num} grasps in {res.seconds:.1f} s "
             f"({res.seconds / res.num:.2f} s per grasp); status {res.status_counts()}"
             + ("" if escape is None else f"; certificate escape median {np.median(escape):.4g}, "
-               f"firm {np.mean(escape < cfg.ibr_eps):.0%}"))
+               f"firm {np.mean(escape < cfg.ibr.eps):.0%}"))
     emit(summary, args.json, text)
     return 0
 

@@ -77,7 +77,9 @@ class GenerateConfig:
     format: str = "npz"
     store_points: bool = False
     scale: float = 1.0  #: scale of mesh files (to metres)
-    solver: Dict[str, object] = field(default_factory=dict)  #: GraspSolverCfg fields besides method/device
+    #: GraspSolverCfg fields besides method/device, by :mod:`g4g_torch.solver.options` key (dotted
+    #: for a group's field: ``{"ibr.T": 5, "p1.rescue_scale": None, "dtype": "float64"}``)
+    solver: Dict[str, object] = field(default_factory=dict)
     device: str = "cpu"
     sim: Dict[str, object] = field(default_factory=dict)  #: SimConfig fields
     certify_starts: int = 0  #: label every grasp with the firm-grasp certificate (this many starts; 0: no)
@@ -91,7 +93,7 @@ class GenerateConfig:
     #: the batch never drains; the Player1 baseline packs consecutive units into solves of at most
     #: this many grasps. Each unit is written as its own chunk as soon as its grasps are done.
     #: None: each unit is one solve (``batch_size``).
-    #: Needs ``solver={"inner_solver": "batched"}``, with which a grasp does not depend on its
+    #: Needs ``solver={"al.inner_solver": "batched"}``, with which a grasp does not depend on its
     #: batch, so the data are the same whatever this is (it is not in the config hash).
     solve_batch: Optional[int] = None
 
@@ -116,11 +118,11 @@ class GenerateConfig:
         if self.solve_batch is not None and (isinstance(self.solve_batch, bool) or not isinstance(
                 self.solve_batch, (int, np.integer)) or self.solve_batch < 1):
             raise ValueError(f"solve_batch must be None or a positive int, got {self.solve_batch!r}")
-        from g4g_torch.solver.config import GraspSolverCfg
+        from g4g_torch.solver.config import ALCfg
 
-        if self.solve_batch is not None and self.solver.get("inner_solver", GraspSolverCfg.inner_solver) != "batched":
-            raise ValueError(f"solve_batch={self.solve_batch} needs solver option inner_solver='batched' "
-                             "(the default; drop --solver inner_solver=torch): with the shared torch.optim.LBFGS a grasp depends "
+        if self.solve_batch is not None and self.solver.get("al.inner_solver", ALCfg.inner_solver) != "batched":
+            raise ValueError(f"solve_batch={self.solve_batch} needs solver option al.inner_solver='batched' "
+                             "(the default; drop --solver al.inner_solver=torch): with the shared torch.optim.LBFGS a grasp depends "
                              "on the chunks that share its solve, so the data would change with the run's order, "
                              "shards and resumes")
 
@@ -669,6 +671,19 @@ def _merge(total: Dict[str, object], s: Dict[str, object]):
 # ----------------------------------------------------------------------------- driver
 
 
+def _refuse_flat_solver(cfg_file: Path, old: Dict[str, object]):
+    """ResumeError where a run's stored ``solver`` dict is the flat GraspSolverCfg of an older
+    version (``W1``, ``T``, ...; the nested one has ``p1.W``, ``ibr.T``, ...)."""
+    from g4g_torch.solver.options import RENAMED
+
+    solver = old.get("solver") if isinstance(old, dict) else None
+    flat = sorted(k for k in solver if k in RENAMED) if isinstance(solver, dict) else []
+    if flat:
+        raise ResumeError(f"{cfg_file}: written with the flat solver config of an older g4g_torch "
+                          f"({', '.join(flat[:3])}, ...; now {', '.join(RENAMED[k] for k in flat[:3])}, ...); "
+                          f"this version cannot continue that run: use a new --out")
+
+
 def _prepare_out(out: Path, rc: Dict[str, object], h: str, resume: bool, mine: List[WorkUnit],
                  objects: List[ObjectSpec], fmt: str):
     cfg_file = out / "config.json"
@@ -678,6 +693,7 @@ def _prepare_out(out: Path, rc: Dict[str, object], h: str, resume: bool, mine: L
         except Exception as exc:
             raise ResumeError(f"{cfg_file}: unreadable run config ({exc}); use a new --out") from None
         if old.get("config_hash") != h:
+            _refuse_flat_solver(cfg_file, old.get("config", {}))
             diff = _diff(old.get("config", {}), rc)
             raise ResumeError(
                 f"{out}: holds a run with another config (config hash {old.get('config_hash')} there, {h} here; "

@@ -19,7 +19,7 @@ Player-1 solution is free of penetration, else the least penetrating) is what is
 Continuous batching (:func:`ibr_stream`): the game runs on a fixed number of slots. A slot whose
 game ends gives its result back and takes the next game from a queue at the next round, so the
 batch never drains while games are queued. Each game counts its own rounds, and with per-sample
-players (the default ``inner_solver="batched"``) a game's result does not depend on when it entered or on
+players (the default ``al.inner_solver="batched"``) a game's result does not depend on when it entered or on
 what shares its rounds. :func:`ibr` is the stream of one batch, all of it admitted at round 1.
 """
 from __future__ import annotations

@@ -175,7 +175,7 @@ class _Ctx:
 _TOP_KEYS = ("name", "model", "base", "spheres", "ellipsoids", "contacts", "self_collision", "palm",
              "init", "spread_joints", "reference", "solver")
 #: the hand config's ``solver`` keys: p1_inner_iters caps Player 1's L-BFGS iterations per AL
-#: step when GraspSolverCfg.p1_inner_iters is None (a positive integer)
+#: step when GraspSolverCfg.p1.inner_iters is None (a positive integer)
 SOLVER_KEYS = ("p1_inner_iters",)
 
 

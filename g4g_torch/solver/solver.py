@@ -9,7 +9,6 @@ from __future__ import annotations
 import copy
 import math
 import time
-from dataclasses import replace
 from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import torch
@@ -39,8 +38,6 @@ class GraspSolver:
 
     def __init__(self, hand: Union[HandModel, str], cfg: Optional[GraspSolverCfg] = None):
         self.cfg = cfg or GraspSolverCfg()
-        if self.cfg.inner_solver not in ("batched", "torch"):
-            raise ValueError(f"GraspSolverCfg.inner_solver: {self.cfg.inner_solver!r} is not 'batched' or 'torch'")
         if self.cfg.tune_malloc and str(self.cfg.device).startswith("cpu"):
             tune_malloc()
         dt = getattr(torch, self.cfg.dtype)
@@ -54,13 +51,18 @@ class GraspSolver:
             raise ValueError(f"{hand.config.path}: the solver needs a 'palm' section for initialisation")
         self.hand = hand
         cap = hand.config.solver.get("p1_inner_iters")
-        if self.cfg.p1_inner_iters is None and cap is not None:  # the hand's default (a copy of cfg)
-            self.cfg = replace(self.cfg, p1_inner_iters=min(int(cap), int(self.cfg.inner_iters)))
-        self.player1 = Player1(hand, self.cfg.p1_settings(), escape_points=self.cfg.p1_escape_points,
-                               escape_margin=self.cfg.p1_escape_margin, rescue_scale=self.cfg.p1_rescue_scale,
-                               screen_margin=self.cfg.screen_margin)
-        self.player2 = Player2(self.cfg.eps, self.cfg.p2_settings(), starts=self.cfg.p2_starts,
-                               screen_margin=self.cfg.screen_margin)
+        if self.cfg.p1.inner_iters is None and cap is not None:  # the hand's default (a copy of cfg)
+            self.cfg = self.cfg.replace(**{"p1.inner_iters": min(int(cap), int(self.cfg.al.inner_iters))})
+        p1, p2 = self.cfg.p1, self.cfg.p2
+        self.player1 = Player1(hand, self.cfg.p1_settings(), escape_points=p1.escape_points,
+                               escape_margin=p1.escape_margin, rescue_scale=p1.rescue_scale,
+                               screen_margin=self.cfg.al.screen_margin)
+        self.player2 = Player2(p2.eps, self.cfg.p2_settings(), starts=p2.starts,
+                               screen_margin=self.cfg.al.screen_margin)
+
+    def _ibr_settings(self) -> IBRSettings:
+        ibr = self.cfg.ibr
+        return IBRSettings(T=ibr.T, eps=ibr.eps, eps_prime=ibr.eps_prime, memory=self.cfg.p1.memory)
 
     @property
     def dtype(self):
@@ -146,7 +148,7 @@ class GraspSolver:
               init=None) -> GraspResult:
         """Synthesise ``num_grasps`` grasps of ``obj``: grasps ``first_index`` ..
         ``first_index + num_grasps - 1`` of ``seed``. A grasp depends on (obj, seed, its index)
-        only, not on how many others share the call (with the default ``inner_solver='batched'``).
+        only, not on how many others share the call (with the default ``al.inner_solver='batched'``).
 
         ``init``: warm-start every grasp from this configuration (see :meth:`prepare`), e.g. the
         previous :class:`GraspResult` or the hand's current state in the object's frame."""
@@ -189,9 +191,7 @@ class GraspSolver:
         omega0 = torch.cat([p[3] for p in preps])
         B = points.shape[0]
         if self.cfg.method == "game":
-            out = ibr(self.player1, self.player2, state, omega0, points, centre,
-                      IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
-                                  memory=self.cfg.p1_memory),
+            out = ibr(self.player1, self.player2, state, omega0, points, centre, self._ibr_settings(),
                       on_round=on_round)
             omega, delta = out.omega, out.delta
             status = [STATUS_NAMES[i] for i in out.status.tolist()]
@@ -237,7 +237,7 @@ class GraspSolver:
         are prepared only when the queue reaches them), so the batch never drains while grasps
         wait. ``on_unit(i, result)`` is called as soon as all grasps of unit i have ended (units
         complete in any order). A grasp is the same as in :meth:`solve` of its unit alone (with the default
-        ``inner_solver='batched'``). A result's ``seconds`` is its grasps' share of the wall time
+        ``al.inner_solver='batched'``). A result's ``seconds`` is its grasps' share of the wall time
         (each step's time split evenly over the games it played), its ``log`` is empty.
 
         The Player1 baseline plays no rounds: its units are solved in packs of at most
@@ -350,6 +350,4 @@ class GraspSolver:
                 on_round(step, stats)
 
         # on_round (the charge of a step's time) comes before the step's finished games
-        ibr_stream(self.player1, self.player2, take, finish, capacity,
-                   IBRSettings(T=self.cfg.T, eps=self.cfg.ibr_eps, eps_prime=self.cfg.ibr_eps_prime,
-                               memory=self.cfg.p1_memory), on_round=charge)
+        ibr_stream(self.player1, self.player2, take, finish, capacity, self._ibr_settings(), on_round=charge)

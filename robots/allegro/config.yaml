@@ -152,7 +152,7 @@ init:
 spread_joints: [ffj0, mfj0, rfj0, thj1]   # D(R,O) controller skips joints 0.0, 4.0, 8.0, 13.0
 
 solver:
-  # Player 1's L-BFGS iterations per AL step (GraspSolverCfg.p1_inner_iters left unset: 30).
+  # Player 1's L-BFGS iterations per AL step (GraspSolverCfg.p1.inner_iters left unset: al.inner_iters, 30).
   # Measured at commit 15c9398 (experiments/game_report.py, 6 built-in objects x 16 grasps, seeds 500 and 600, 32-start
   # certificate; experiments/pool_reports.py, both since replaced by experiments/compare.py): the median normalised escape 1.955 -> 1.743, 90 %
   # interval of the difference (-0.276, -0.015) over the 12 solves (g4g bench: 56 -> 41 of 768 games
