@@ -346,7 +346,7 @@ def markdown(rep):
             head += ["dro", "Δ dro (points)", "strict", "Δ strict (points)", "SRWP dro / strict"]
         if cert:
             head += ["median \\|δ/ε\\|", "Δ median", "firm", "at the corner"]
-        head += ["s/grasp"] + (["sim s/grasp (median)"] if sim else [])
+        head += ["s/grasp"] + (["sim s/grasp (median)", "sim penetration, mm (median)"] if sim else [])
         lines += ["", f"## {hand}", "", "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
         for v, st in hs.items():
             cells = [v, f"{st['grasps']}" + ("" if st["complete"] else f" of {st['expected']}"),
@@ -362,8 +362,8 @@ def markdown(rep):
             spg = st["seconds_per_grasp"]
             cells.append("" if spg is None else f"{spg:.2f}")
             if sim:
-                ss = st.get("sim_seconds_per_grasp_median")
-                cells.append("" if ss is None else f"{ss:.1f}")
+                ss, sp = st.get("sim_seconds_per_grasp_median"), st.get("sim_penetration_median_mm")
+                cells += ["" if ss is None else f"{ss:.1f}", "" if sp is None else f"{sp:.2f}"]
             lines.append("| " + " | ".join(cells) + " |")
     if rep["failed_objects"]:
         lines += ["", "Objects skipped:"] + [f"- {f['hand']} {f['variant']} seed {f['seed']}: {f['id']}: {f['error']}"

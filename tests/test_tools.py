@@ -89,5 +89,11 @@ def test_engine_tools():
     d = json.loads(r.stdout)
     assert d["evaluations"] > 0 and d["ms_per_evaluation"] > 0
     assert _tool("engine_probe.py", "profile", "--batch", "0").returncode == 2
+    r = _tool("engine_probe.py", "latency", "--method", "player1", "--seeds", "3")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    (row,) = d["rows"]
+    assert row["seed"] == 3 and row["Player1"]["evaluations"] > 0 and row["Player2"]["solves"] == 0
+    assert _tool("engine_probe.py", "latency", "--seeds", "x").returncode == 2
     assert _tool("bench_engine.py", "--batches", "x").returncode == 2
     assert _tool("bench_generate.py", "--solve-batches", "0").returncode == 2

@@ -2,13 +2,16 @@
 
     python tools/engine_probe.py profile --robot barrett --method game --batch 16 --inner batched
     python tools/engine_probe.py dependence --robot barrett --method game
+    python tools/engine_probe.py latency --robot barrett --seeds 0,1,2,3
 
 ``profile``: one solve (after a warm-up) under cProfile; prints the sequential evaluations of
 L_rho (the inner solver's calls of the objective), the seconds inside them, and the rest of the
 inner solver's time per evaluation (its bookkeeping). ``dependence``: grasp 5 of seed 7 alone,
 in a batch of 8, and in a batch of 64 with two other objects (float64, both inner solvers),
 and prints the largest difference of its qpos; run it under ``ATEN_CPU_CAPABILITY=default`` to
-see the bitwise case.
+see the bitwise case. ``latency``: one grasp at a time (batch 1, after a warm-up), per seed
+the wall time and, per player, the augmented-Lagrangian solves, their outer steps, the
+evaluations of L_rho and the seconds inside them.
 """
 from __future__ import annotations
 
@@ -66,6 +69,61 @@ def _dependence(a) -> dict:
     return out
 
 
+def _latency(a) -> dict:
+    import time
+
+    from g4g_torch.game import players
+    from g4g_torch.objects import load_object
+    from g4g_torch.solver import GraspSolver, GraspSolverCfg
+
+    obj = load_object(a.object)
+    s = GraspSolver(a.robot, GraspSolverCfg(method=a.method))
+    s.solve(obj, num_grasps=1, seed=999)  # warm-up
+    calls = []
+    orig = players.augmented_lagrangian
+
+    def counted(fn, omega0, settings, *args, **kw):
+        t0 = time.perf_counter()
+        r = orig(fn, omega0, settings, *args, **kw)
+        calls.append((who[0], int(r.outer_steps.max()), int(r.fevals), time.perf_counter() - t0))
+        return r
+
+    who = [None]
+
+    def tagged(cls, name):
+        orig_solve = cls.solve
+
+        def wrapper(self, *args, **kw):
+            outer, who[0] = who[0], who[0] or name
+            try:
+                return orig_solve(self, *args, **kw)
+            finally:
+                who[0] = outer
+        return wrapper
+
+    p1_solve, p2_solve = players.Player1.solve, players.Player2.solve
+    players.augmented_lagrangian = counted
+    players.Player1.solve, players.Player2.solve = tagged(players.Player1, "Player1"), tagged(players.Player2, "Player2")
+    rows = []
+    try:
+        for seed in a.seeds:
+            calls.clear()
+            t0 = time.perf_counter()
+            r = s.solve(obj, num_grasps=1, seed=seed)
+            row = {"seed": seed, "seconds": time.perf_counter() - t0, "status": r.status[0]}
+            for pl in ("Player1", "Player2"):
+                mine = [c for c in calls if c[0] == pl]
+                row[pl] = {"solves": len(mine), "outer_steps": sum(c[1] for c in mine),
+                           "evaluations": sum(c[2] for c in mine), "seconds": sum(c[3] for c in mine)}
+            rows.append(row)
+    finally:
+        players.augmented_lagrangian = orig
+        players.Player1.solve, players.Player2.solve = p1_solve, p2_solve
+    secs = sorted(x["seconds"] for x in rows)
+    return {"robot": a.robot, "method": a.method, "object": a.object, "batch": 1, "rows": rows,
+            "median_seconds": secs[len(secs) // 2]}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="probe", required=True)
@@ -79,14 +137,29 @@ def main(argv=None) -> int:
     d = sub.add_parser("dependence")
     d.add_argument("--robot", default="barrett")
     d.add_argument("--method", default="game", choices=["game", "player1"])
+    la = sub.add_parser("latency")
+    la.add_argument("--robot", default="barrett")
+    la.add_argument("--method", default="game", choices=["game", "player1"])
+    la.add_argument("--object", default="cube_small")
+    la.add_argument("--seeds", default="0,1,2,3", help="comma-separated seeds, one grasp each")
     a = ap.parse_args(argv)
+    if a.probe == "latency":
+        raw = a.seeds
+        try:
+            a.seeds = [int(x) for x in raw.split(",") if x.strip()]
+        except ValueError:
+            a.seeds = []
+        if not a.seeds:
+            sys.stderr.write(f"engine_probe: --seeds must be comma-separated integers, got {raw!r}\n")
+            return 2
     if a.probe == "profile" and a.batch < 1:
         sys.stderr.write(f"engine_probe: --batch must be >= 1, got {a.batch}\n")
         return 2
     import torch
 
     torch.set_num_threads(1)
-    print(json.dumps(_profile(a) if a.probe == "profile" else _dependence(a), indent=2))
+    probe = {"profile": _profile, "dependence": _dependence, "latency": _latency}[a.probe]
+    print(json.dumps(probe(a), indent=2))
     return 0
 
 
