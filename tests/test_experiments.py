@@ -199,6 +199,27 @@ def test_failure_kinds_reproduces_the_runs_labels_and_names_a_kind_per_failure(c
     assert "failure_kinds.py" in (tmp_path / "failure_kinds.md").read_text()
 
 
+def test_contact_gaps_are_bounded_by_the_files_J(compare_run, tmp_path):
+    """The mesh is at least as close to a contact as the cloud J was computed on, so per grasp
+    1/2 sum_k gap_k^2 <= J (a wrong pose or frame breaks it); one gap per contact of the config."""
+    from g4g_torch.data.schema import chunk_files, read_grasps
+
+    _, out = compare_run
+    G = _module("contact_gaps")
+    assert G.main(["--run", str(out), "--variants", "player1", "--out", str(tmp_path)]) == 0
+    rep = json.loads((tmp_path / "contact_gaps.json").read_text())
+    J = {int(g): float(j) for f in chunk_files(out / "runs" / "barrett" / "player1" / "seed_0")
+         for d in [read_grasps(f)] for g, j in zip(d["grasp_index"], d["J"])}
+    rows = rep["grasps"]
+    assert len(rows) == 2 and all(len(r["gaps_m"]) == len(r["contacts"]) > 0 for r in rows)
+    for r in rows:
+        assert min(r["gaps_m"]) >= 0
+        assert 0.5 * sum(g * g for g in r["gaps_m"]) <= J[r["grasp"]] * (1 + 1e-3) + 1e-9
+    s, = rep["results"]
+    assert s["grasps"] == 2 and len(s["touching"]) == len(rows[0]["contacts"])
+    assert "contact_gaps.py" in (tmp_path / "contact_gaps.md").read_text()
+
+
 def test_failure_kinds_classify_takes_the_first_kind_that_applies():
     from types import SimpleNamespace as NS
 
