@@ -119,6 +119,10 @@ def test_bad_shapes_are_reported():
         hand(trans, quat, q[:, :1])
     with pytest.raises(ValueError, match="rotation"):
         hand(trans, quat[:, :3], q)
+    with pytest.raises(ValueError, match=r"trans must be a torch.float64 tensor.*got torch.float32"):
+        hand(trans.float(), quat, q)
+    with pytest.raises(ValueError, match=r"q must be a torch.float64 tensor.*got ndarray"):
+        hand(trans, quat, q.numpy())
 
 
 def test_self_collision_pairs_skip_adjacent_primitives():

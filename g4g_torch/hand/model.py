@@ -226,6 +226,11 @@ class HandModel(nn.Module):
         Returns:
             :class:`PointSet` with spheres (B,K,3), foci (B,L,2,3), contacts (B,K',3).
         """
+        for name, x in (("trans", trans), ("rot", rot), ("q", q)):
+            if not isinstance(x, torch.Tensor) or x.dtype != self.dtype or x.device != self.lower.device:
+                got = f"{x.dtype} on {x.device}" if isinstance(x, torch.Tensor) else type(x).__name__
+                raise ValueError(f"{self.name}: {name} must be a {self.dtype} tensor on {self.lower.device} (the "
+                                 f"model's; HandModel.to() moves the model), got {got}")
         R = _as_rotation(rot)
         B = q.shape[0]
         if trans.shape != (B, 3) or R.shape[0] != B:
