@@ -1,4 +1,4 @@
-"""The shipped point sets against their collision geometry (issue 25, g4g_torch.hand.envelope).
+"""The shipped point sets against their collision geometry (g4g_torch.hand.envelope).
 
 Per shipped hand, at a few joint configurations: (a) every contact counts as touching at most
 2 mm beyond the collision geometry; (b) at least 95 % of the collision surface lies within 2 mm

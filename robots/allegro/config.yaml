@@ -2,7 +2,7 @@
 # Schema: robots/README.md. Frames are bodies or sites of allegro.xml; offsets in metres in the frame's
 # coordinates. Palm frame: x = palm normal (fingers close towards +x), z = finger direction, y = across.
 # Radii follow the official code (joints and links 0.018, touch 0.021), adapted to the links: finger links
-# Point set (issue 25): generated from the collision geoms of allegro.xml and checked by
+# Point set: generated from the collision geoms of allegro.xml and checked by
 # g4g_torch/hand/envelope.py (tests/test_envelope.py). Each capsule is covered by spheres at its end
 # points (and where a long capsule is split) and link ellipsoids between them, with foci at the
 # segment end points; radius = capsule radius + margin, the segment lengths chosen so that the union

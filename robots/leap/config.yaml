@@ -1,7 +1,7 @@
 # LEAP hand (right), 16 DoF: the paper's point set (Sec. III-C) and the initialisation data.
 # Schema: robots/README.md. Frames are bodies or sites of leap.xml; offsets in metres in the frame's
 # coordinates. Palm frame at the rest pose: fingers along +x, pads and palm face towards -z, thumb along +y.
-# Point set (issue 25): generated from the collision geoms of leap.xml and checked by
+# Point set: generated from the collision geoms of leap.xml and checked by
 # g4g_torch/hand/envelope.py (tests/test_envelope.py). Each capsule is covered by spheres at its end
 # points (and where a long capsule is split) and link ellipsoids between them, with foci at the
 # segment end points; radius = capsule radius + margin, the segment lengths chosen so that the union

@@ -1,5 +1,5 @@
 # Shadow Dexterous Hand E3M5 (right): the paper's point set for g4g_torch.
-# Point set (issue 25): generated from the collision geoms of shadow.xml and checked by
+# Point set: generated from the collision geoms of shadow.xml and checked by
 # g4g_torch/hand/envelope.py (tests/test_envelope.py). Each capsule is covered by spheres at its end
 # points (and where a long capsule is split) and link ellipsoids between them, with foci at the
 # segment end points; radius = capsule radius + margin, the segment lengths chosen so that the union
