@@ -211,6 +211,15 @@ class HandModel(nn.Module):
         T = self.chain.forward_kinematics_tensor(self.full_joint_vector(q), analytical_grad=self.analytical_grad)
         return T[self._pk_frame_idx].transpose(0, 1)
 
+    def _check_state(self, **tensors):
+        """ValueError naming the first of ``tensors`` that is not a tensor of the model's dtype and
+        device (the cause of a failed :meth:`forward`, said in its terms rather than the FK's)."""
+        for name, x in tensors.items():
+            if not isinstance(x, torch.Tensor) or x.dtype != self.dtype or x.device != self.lower.device:
+                got = f"{x.dtype} on {x.device}" if isinstance(x, torch.Tensor) else type(x).__name__
+                raise ValueError(f"{self.name}: {name} must be a {self.dtype} tensor on {self.lower.device} (the "
+                                 f"model's; HandModel.to() moves the model), got {got}") from None
+
     def _check_q(self, q: torch.Tensor):
         if q.dim() != 2 or q.shape[1] != self.dof:
             raise ValueError(f"{self.name}: joint angles must have shape (B, {self.dof}) in the order "
@@ -226,25 +235,27 @@ class HandModel(nn.Module):
         Returns:
             :class:`PointSet` with spheres (B,K,3), foci (B,L,2,3), contacts (B,K',3).
         """
-        for name, x in (("trans", trans), ("rot", rot), ("q", q)):
-            if not isinstance(x, torch.Tensor) or x.dtype != self.dtype or x.device != self.lower.device:
-                got = f"{x.dtype} on {x.device}" if isinstance(x, torch.Tensor) else type(x).__name__
-                raise ValueError(f"{self.name}: {name} must be a {self.dtype} tensor on {self.lower.device} (the "
-                                 f"model's; HandModel.to() moves the model), got {got}")
-        R = _as_rotation(rot)
-        B = q.shape[0]
-        if trans.shape != (B, 3) or R.shape[0] != B:
-            raise ValueError(f"{self.name}: trans must be (B,3) and rot (B,3,3) or (B,4) with B={B}; "
-                             f"got {tuple(trans.shape)} and {tuple(rot.shape)}")
-        if self.fk_backend == "fused":  # the base pose is the chain's root: one product less
-            self._check_q(q)
-            world = self.fk.points(self.full_joint_vector(q), self._point_map,
-                                   torch.cat([R, trans.unsqueeze(-1)], dim=2))  # (B,P,3)
-        else:
-            T = self.frame_transforms(q)  # (B,F,4,4)
-            Tp = T[:, self._point_frame]  # (B,P,4,4)
-            local = (Tp[..., :3, :3] @ self._point_offset.unsqueeze(-1)).squeeze(-1) + Tp[..., :3, 3]
-            world = local @ R.transpose(1, 2) + trans.unsqueeze(1)
+        try:
+            dt = self.lower.dtype  # a dtype the FK would promote silently; a device it refuses (below)
+            if trans.dtype is not dt or rot.dtype is not dt or q.dtype is not dt:
+                self._check_state(trans=trans, rot=rot, q=q)
+            R = _as_rotation(rot)
+            B = q.shape[0]
+            if trans.shape != (B, 3) or R.shape[0] != B:
+                raise ValueError(f"{self.name}: trans must be (B,3) and rot (B,3,3) or (B,4) with B={B}; "
+                                 f"got {tuple(trans.shape)} and {tuple(rot.shape)}")
+            if self.fk_backend == "fused":  # the base pose is the chain's root: one product less
+                self._check_q(q)
+                world = self.fk.points(self.full_joint_vector(q), self._point_map,
+                                       torch.cat([R, trans.unsqueeze(-1)], dim=2))  # (B,P,3)
+            else:
+                T = self.frame_transforms(q)  # (B,F,4,4)
+                Tp = T[:, self._point_frame]  # (B,P,4,4)
+                local = (Tp[..., :3, :3] @ self._point_offset.unsqueeze(-1)).squeeze(-1) + Tp[..., :3, 3]
+                world = local @ R.transpose(1, 2) + trans.unsqueeze(1)
+        except (RuntimeError, TypeError, AttributeError):
+            self._check_state(trans=trans, rot=rot, q=q)  # off the hot path: only once something failed
+            raise
         K, L = self.K, self.L
         return PointSet(spheres=world[:, :K], sphere_radii=self.sphere_radii,
                         foci=world[:, K:K + 2 * L].reshape(B, L, 2, 3), ellipsoid_radii=self.ellipsoid_radii,
