@@ -195,13 +195,12 @@ def _overrides(solver: dict) -> dict:
     GraspSolverCfg's defaults, by option key (``{"p1.rescue_scale": 100.0}``). ValueError for the
     flat dict of an older version (``W1``, ``T``, ...)."""
     from g4g_torch.solver import GraspSolverCfg
-    from g4g_torch.solver.options import RENAMED, as_options
+    from g4g_torch.solver.options import as_options, flat_keys
 
-    flat = sorted(k for k in solver if k in RENAMED)
+    flat = flat_keys(solver)
     if flat:
-        raise ValueError(f"solver config written by an older g4g_torch, flat ({', '.join(flat[:3])}, ...; "
-                         f"now {', '.join(RENAMED[k] for k in flat[:3])}, ...): rebuild this report with the "
-                         f"version that made the run")
+        raise ValueError(f"solver config written by an older g4g_torch, flat ({flat}): rebuild this report with "
+                         f"the version that made the run")
     given = {}
     for k, v in solver.items():
         for name, value in (v.items() if isinstance(v, dict) else [(None, v)]):

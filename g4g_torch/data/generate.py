@@ -674,13 +674,11 @@ def _merge(total: Dict[str, object], s: Dict[str, object]):
 def _refuse_flat_solver(cfg_file: Path, old: Dict[str, object]):
     """ResumeError where a run's stored ``solver`` dict is the flat GraspSolverCfg of an older
     version (``W1``, ``T``, ...; the nested one has ``p1.W``, ``ibr.T``, ...)."""
-    from g4g_torch.solver.options import RENAMED
+    from g4g_torch.solver.options import flat_keys
 
-    solver = old.get("solver") if isinstance(old, dict) else None
-    flat = sorted(k for k in solver if k in RENAMED) if isinstance(solver, dict) else []
+    flat = flat_keys(old.get("solver") if isinstance(old, dict) else None)
     if flat:
-        raise ResumeError(f"{cfg_file}: written with the flat solver config of an older g4g_torch "
-                          f"({', '.join(flat[:3])}, ...; now {', '.join(RENAMED[k] for k in flat[:3])}, ...); "
+        raise ResumeError(f"{cfg_file}: written with the flat solver config of an older g4g_torch ({flat}); "
                           f"this version cannot continue that run: use a new --out")
 
 

@@ -22,7 +22,8 @@ import operator
 import typing
 from typing import Dict, Iterable, List, Optional
 
-__all__ = ["parse_options", "solver_cfg", "check_value", "option_keys", "as_options", "renamed", "RENAMED"]
+__all__ = ["parse_options", "solver_cfg", "check_value", "option_keys", "as_options", "renamed", "flat_keys",
+           "RENAMED"]
 
 #: the keys of the former flat GraspSolverCfg -> their dotted keys now
 RENAMED = {
@@ -41,6 +42,16 @@ RENAMED = {
 def renamed(key: str) -> Optional[str]:
     """The dotted key that replaced ``key`` of the former flat GraspSolverCfg, or None."""
     return RENAMED.get(key)
+
+
+def flat_keys(solver) -> str:
+    """"" for a stored solver dict (``asdict`` of a GraspSolverCfg) of this version; for one of
+    the former flat config, its first flat keys and their new names, for an error message:
+    ``"T, W1, W2, ...; now ibr.T, p1.W, p2.W, ..."``."""
+    flat = sorted(k for k in solver if k in RENAMED) if isinstance(solver, dict) else []
+    if not flat:
+        return ""
+    return f"{', '.join(flat[:3])}, ...; now {', '.join(RENAMED[k] for k in flat[:3])}, ..."
 
 
 def parse_options(items: Optional[Iterable[str]], flag: str = "--solver") -> Dict[str, object]:
