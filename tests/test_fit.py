@@ -286,6 +286,10 @@ def test_fitted_shipped_hands_cover_and_touch_as_well_as_the_shipped_configs(nam
     assert af["max_reach_m"] <= as_["max_reach_m"] + 1e-4, (af, as_)
     assert af["max_reach_m"] <= 0.002, af  # the fitted contacts touch within 2 mm
     assert all(r["inside"] for r in af["per_contact"])
+    # every contact, the palm touch point included, reaches beyond the fitted point set itself
+    from g4g_torch.hand.checks import contact_windows
+
+    assert min(contact_windows(fitted)) > 0.0005, contact_windows(fitted)
 
     # what the simulated test holds, the thumb's start and the palm point, against the shipped
     # configs: D(R,O)'s held joints (it squeezes ShadowHand's knuckle abduction, which the fitter
@@ -362,3 +366,44 @@ def test_reference_model_fit_check_grasp_end_to_end(rel, tmp_path, capsys):
     # the picture of a model whose base hangs below other links (a floating base in the file)
     g4g("viz", tmp_path / "grasps.npz", "--index", "0", "--out", tmp_path / "grasp.png")
     assert (tmp_path / "grasp.png").stat().st_size > 10_000
+
+
+def test_union_surface_distance_ignores_faces_inside_other_geoms():
+    import trimesh
+
+    from g4g_torch.hand.geometry import union_surface_distance
+
+    a = trimesh.creation.box(extents=[0.04, 0.04, 0.04])  # |x|, |y|, |z| <= 0.02
+    b = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    b.apply_translation([0.03, 0, 0])  # overlaps a for 0.01 <= x <= 0.02
+    # 1 mm from a's face at x = 0.02, which lies inside b: no surface of the union. The answer is
+    # the depth in b (9 mm), a lower bound of the union's surface distance (10 mm, the z face)
+    d, inside = union_surface_distance([a, b], [0.019, 0.0, 0.01])
+    assert inside and d == pytest.approx(0.009, abs=1e-9)
+    d, inside = union_surface_distance([a, b], [0.0, 0.0, 0.025])  # 5 mm above both
+    assert not inside and d == pytest.approx(0.005, abs=1e-9)
+    assert union_surface_distance([], [0, 0, 0]) == (float("inf"), False)
+
+
+def test_robots_check_fails_a_contact_buried_in_the_point_set(tmp_path):
+    """A contact whose sphere lies inside the hand's own primitives: J can never be 0."""
+    import yaml
+
+    from g4g_torch.hand.checks import contact_windows, robot_check
+    from g4g_torch.hand.model import HandModel
+    from g4g_torch.hand.registry import robots_dir
+
+    src = robots_dir() / "barrett" / "config.yaml"
+    cfg = yaml.safe_load(src.read_text())
+    cfg["model"] = str(robots_dir() / "barrett" / cfg["model"])
+    ok = HandModel("barrett")
+    assert min(contact_windows(ok)) > 0.0005  # the shipped contacts reach beyond the point set
+    # the palm touch point sunk 10 mm deeper: its sphere is then inside the palm's primitives
+    cfg["contacts"][-1]["offset"] = [0.0, 0.0, float(cfg["contacts"][-1]["offset"][2]) - 0.010]
+    p = tmp_path / "config.yaml"
+    p.write_text(yaml.safe_dump(cfg))
+    hand = HandModel(p)
+    assert contact_windows(hand)[-1] < 0
+    res = robot_check(hand, fk_samples=10, coverage_samples=500)
+    assert not res["ok"]
+    assert any("inside the point set's own spheres and ellipsoids" in f and "base_link" in f for f in res["failures"])

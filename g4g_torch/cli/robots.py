@@ -83,6 +83,8 @@ def cmd_robots_check(args) -> int:
         f"coverage                   {res['coverage']:.4f} (mean {res['mean_coverage']:.4f})",
         f"max_gap_m                  {res['max_gap_m']:.4f}",
         f"contact_max_reach_m        {f(ca, '.4f')} (how far a contact sphere reaches beyond its pad)",
+        "contact_windows_mm         " + " ".join(f"{w * 1000:.2f}" for w in res.get("contact_windows_m", []))
+        + " (how far each contact sphere reaches beyond the point set itself; <= 0 fails)",
         f"self_collision_at_init_m   {res['self_collision_at_init_m']:.4f}",
         f"point set                  {res['num_spheres']} spheres, {res['num_ellipsoids']} ellipsoids, "
         f"{res['num_contacts']} contact points",

@@ -16,7 +16,7 @@ import torch
 import trimesh
 
 from g4g_torch.hand.fk import FusedFK
-from g4g_torch.hand.geometry import geom_mesh
+from g4g_torch.hand.geometry import geom_mesh, union_surface_distance
 from g4g_torch.hand.model import HandModel
 from g4g_torch.hand.kinematics import build_kinematic_tree, default_base, load_mj_model
 from g4g_torch.hand.registry import reference_dir
@@ -371,7 +371,9 @@ def contact_accuracy(hand: HandModel) -> Dict[str, object]:
 
     A contact point should sit just inside the pad with r' reaching a few millimetres beyond
     it: ``reach`` = r' minus the distance from the point to the nearest collision surface of
-    its link (plus that distance when the point lies outside the link). Contacts on links
+    its link (plus that distance when the point lies outside the link). Inside the link that
+    surface is the union's: the depth in the geom that holds the point deepest, as a face of one
+    geom that lies inside another is no surface of the link. Contacts on links
     without collision geometry get None.
 
     Returns:
@@ -400,14 +402,7 @@ def contact_accuracy(hand: HandModel) -> Dict[str, object]:
         if bid not in meshes:
             rows.append({"frame": c.frame, "reach_m": None, "inside": None})
             continue
-        best, inside = float("inf"), False
-        for tm in meshes[bid]:
-            _, dist, _ = trimesh.proximity.closest_point(tm, p[None])
-            best = min(best, float(dist[0]))
-            try:
-                inside = inside or bool(tm.contains(p[None])[0])
-            except Exception:  # pragma: no cover - not watertight
-                pass
+        best, inside = union_surface_distance(meshes[bid], p)
         reach = c.radius - best if inside else c.radius + best
         rows.append({"frame": c.frame, "reach_m": reach, "inside": inside})
         worst = max(worst, abs(reach))
@@ -487,14 +482,39 @@ def reference_errors(hand: HandModel, ref_root: Optional[Path] = None, n: int = 
     }
 
 
+def contact_windows(hand: HandModel, directions: int = 2000) -> List[float]:
+    """Per contact, how far its sphere reaches beyond the point set's own envelope (m).
+
+    The largest clearance ``psi`` of the hand's spheres and ellipsoids over the surface of the
+    contact sphere (centre p'_k, radius r'_k), at the init angles. Positive: an object point
+    can lie within r'_k of the contact (J_k = 0) while the envelope stays clear of it. Zero or
+    negative: the contact sphere lies inside the envelope, so J_k > 0 unless the hand
+    penetrates the object, and Player 1 trades the two against each other in every solve.
+    """
+    from g4g_torch.game import energies as E
+    from g4g_torch.hand.envelope import _fibonacci
+
+    h = HandModel(hand.config, dtype=torch.float64)
+    with torch.no_grad():
+        ps = h(torch.zeros(1, 3, dtype=torch.float64), torch.eye(3, dtype=torch.float64)[None], h.q_init[None])
+        u = torch.as_tensor(_fibonacci(int(directions)), dtype=torch.float64)
+        out = []
+        for k in range(h.Kc):
+            pts = ps.contacts[0, k] + h.contact_radii[k] * u  # (M, 3) on the contact sphere
+            v = E.psi(ps.spheres, h.sphere_radii, ps.foci, h.ellipsoid_radii, pts[None])
+            out.append(float(v.reshape(1, -1, len(u)).amin(1).max()))
+    return out
+
+
 def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int = 20000,
                 thresholds: CheckThresholds = CheckThresholds(), progress: bool = False) -> Dict[str, object]:
     """All checks of one hand, as ``g4g robots check`` prints them.
 
     Returns:
         dict with fk_max_error_m, reference_max_error_mm, reference_max_error_rad (None when
-        the reference is absent), coverage, max_gap_m, self_collision_at_init, failures
-        (list of strings) and ok.
+        the reference is absent), coverage, max_gap_m, self_collision_at_init,
+        contact_windows_m (:func:`contact_windows`; a contact at <= 0 fails), failures (list of
+        strings) and ok.
     """
     fk = fk_error(hand, n=fk_samples)
     cov = coverage(hand, n=coverage_samples, progress=progress, per_link=True)
@@ -521,6 +541,7 @@ def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int =
         "links": cov.get("links", []),
         "contact_max_reach_m": None if ca is None else ca["max_reach_m"],
         "contacts": None if ca is None else ca["per_contact"],
+        "contact_windows_m": contact_windows(hand),
     }
     t = thresholds
     fails = []
@@ -540,6 +561,12 @@ def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int =
             fails.append("worst links: " + ", ".join(f"{r['link']} ({r['coverage']:.3f}, gap "
                                                     f"{r['max_gap_m'] * 1000:.1f} mm)" for r in worst)
                          + "; add the suggested primitives from the table, or refit with `g4g robots fit`")
+    for c, w in zip(hand.config.contacts, out["contact_windows_m"]):
+        if w <= 0:
+            fails.append(f"contact on {c.frame!r} (offset {list(c.offset)}, radius {c.radius}): its sphere lies "
+                         f"{-w * 1000:.2f} mm inside the point set's own spheres and ellipsoids, so J cannot reach 0 "
+                         "without the hand penetrating the object; move it towards the surface or raise its radius "
+                         "(within 2 mm beyond the real surface), or refit with `g4g robots fit`")
     out["failures"] = fails
     out["ok"] = not fails
     return out

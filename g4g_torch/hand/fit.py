@@ -10,7 +10,9 @@ From an MJCF or URDF file alone this derives a complete ``config.yaml`` (schema:
 - joint spheres at the hinges and a sphere in every fingertip, sized to the local thickness;
 - fingertip contact points (fingertips are the leaves of the kinematic tree) just inside the
   pad, the inner side of the distal link towards which the finger curls, with r' reaching
-  :data:`CONTACT_REACH` beyond the pad, and a palm touch point on the palm face;
+  :data:`CONTACT_REACH` beyond the pad, and a palm touch point :data:`PALM_DEPTH` below the
+  palm face where its sphere reaches furthest beyond the fitted primitives (distances to a
+  body's surface are to the union of its geoms);
 - self-collision exclusions for nearby links whose primitives overlap at rest;
 - the palm frame, its approach axis (the palm normal, towards where the fingers curl), the
   palm point that initialisation sets in front of the object (the centre of the contacts'
@@ -734,6 +736,7 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     """
     import mujoco
     from g4g_torch.hand.config import load_hand_config
+    from g4g_torch.hand.geometry import union_surface_distance
     from g4g_torch.hand.kinematics import ModelError, build_kinematic_tree, load_mj_model
     from g4g_torch.util.files import atomic_text
 
@@ -808,14 +811,9 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
         return R @ p_body + t
 
     def surf_dist(b: str, p: np.ndarray) -> float:
-        """Distance of a body-frame point to the body's collision surface (exact on the meshes)."""
-        import trimesh
-
-        best = float("inf")
-        for tm in meshes.get(b, []):
-            _, dist, _ = trimesh.proximity.closest_point(tm, p[None])
-            best = min(best, float(dist[0]))
-        return best
+        """Distance of a body-frame point to the surface of the body's collision geometry (the
+        union of its geoms; exact on the meshes)."""
+        return union_surface_distance(meshes.get(b, []), p)[0]
 
     def body_joint(b: str) -> Optional[int]:
         if int(m.body_jntnum[kin.bid[b]]) == 1:
@@ -1161,9 +1159,34 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     sel = Pp[lateral <= rad]
     face = sel[np.argmax(sel @ n_ax)]
     face = cen + n_ax * float((face - cen) @ n_ax)
-    touch = face - n_ax * PALM_DEPTH
-    dpalm = surf_dist(palm, touch)
-    contacts.append((palm, touch, _ceil(dpalm + CONTACT_REACH, 5e-5), "palm touch point"))
+    # the touch point PALM_DEPTH below a sample of the palm's face, its sphere reaching
+    # CONTACT_REACH beyond the real surface: of the samples near the centre line whose surface
+    # lies PALM_DEPTH above that point, the one where the sphere reaches furthest beyond the point
+    # set's own envelope (on a palm of capsule rows, the groove between two rows: above the rows
+    # the envelope stands 1.2 mm or more outside the real surface)
+    prims = [Spheroid(np.asarray(x[1], dtype=np.float64), np.asarray(x[1], dtype=np.float64), float(x[2]))
+             for x in spheres if x[0] == palm]
+    prims += [Spheroid(np.asarray(x[1], dtype=np.float64), np.asarray(x[2], dtype=np.float64), float(x[3]))
+              for x in ellipsoids if x[0] == palm]
+    from g4g_torch.hand.envelope import _fibonacci
+
+    ball = _fibonacci(400)
+    best = None
+    top = sel[(sel - face) @ n_ax >= -0.004]  # the face's samples, grooves included
+    for s_ in top[np.linspace(0, len(top) - 1, min(len(top), 160)).astype(int)] if len(top) else []:
+        t_ = s_ - n_ax * PALM_DEPTH
+        d_ = surf_dist(palm, t_)
+        if abs(d_ - PALM_DEPTH) > 3e-4:
+            continue  # another surface is nearer than the face above it
+        r_ = _ceil(d_ + CONTACT_REACH, 5e-5)
+        win = float(_outside_gap(t_ + r_ * ball, prims).max()) if prims else r_
+        key = (round(win, 4), -float(np.linalg.norm((t_ - cen) - ((t_ - cen) @ n_ax) * n_ax)))
+        if best is None or key > best[0]:
+            best = (key, t_, r_)
+    if best is None:  # no face sample qualifies: below the face's centre, as far as its surface allows
+        touch = face - n_ax * PALM_DEPTH
+        best = (None, touch, _ceil(surf_dist(palm, touch) + CONTACT_REACH, 5e-5))
+    contacts.append((palm, best[1], best[2], "palm touch point"))
 
     # --- the palm point that initialisation sets in front of the object: the centre of the
     # contacts' bounding box at the init angles (as the official code centres its hand), moved

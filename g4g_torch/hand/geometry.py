@@ -1,13 +1,13 @@
-"""A MuJoCo geom's surface as a triangle mesh: the one conversion that the checks, the
-point-set fitter and the envelope measure share."""
+"""A MuJoCo geom's surface as a triangle mesh, and a point's distance to the surface of a union of
+such meshes: what the checks, the point-set fitter and the envelope measure share."""
 from __future__ import annotations
 
-from typing import Optional
+from typing import Optional, Sequence, Tuple
 
 import mujoco
 import trimesh
 
-__all__ = ["geom_mesh"]
+__all__ = ["geom_mesh", "union_surface_distance"]
 
 
 def geom_mesh(m: mujoco.MjModel, g: int) -> Optional[trimesh.Trimesh]:
@@ -32,3 +32,29 @@ def geom_mesh(m: mujoco.MjModel, g: int) -> Optional[trimesh.Trimesh]:
         fa, fn = int(m.mesh_faceadr[mid]), int(m.mesh_facenum[mid])
         return trimesh.Trimesh(m.mesh_vert[va:va + vn].copy(), m.mesh_face[fa:fa + fn].copy(), process=False)
     return None
+
+
+def union_surface_distance(meshes: Sequence[trimesh.Trimesh], p) -> Tuple[float, bool]:
+    """Distance of the point ``p`` (3,) to the surface of the union of ``meshes``, and whether it
+    lies inside the union.
+
+    Outside every mesh: the distance to the nearest surface. Inside: the depth in the mesh that
+    holds the point deepest (a lower bound of the distance to the union's surface, exact where
+    that surface is this mesh's), since a face of one geom that lies inside another is no surface
+    of the union. Meshes that are not watertight count as surfaces only. ``inf`` without meshes.
+    """
+    import numpy as np
+
+    q = np.asarray(p, dtype=np.float64).reshape(1, 3)
+    nearest, deepest, inside = float("inf"), 0.0, False
+    for tm in meshes:
+        _, dist, _ = trimesh.proximity.closest_point(tm, q)
+        d = float(dist[0])
+        nearest = min(nearest, d)
+        if getattr(tm, "is_watertight", False):
+            try:
+                if bool(tm.contains(q)[0]):
+                    inside, deepest = True, max(deepest, d)
+            except Exception:  # pragma: no cover - ray queries unavailable
+                pass
+    return (deepest if inside else nearest), inside
