@@ -385,7 +385,7 @@ def test_union_surface_distance_ignores_faces_inside_other_geoms():
     assert union_surface_distance([], [0, 0, 0]) == (float("inf"), False)
 
 
-def test_robots_check_fails_a_contact_buried_in_the_point_set(tmp_path):
+def test_robots_check_warns_of_a_contact_buried_in_the_point_set(tmp_path):
     """A contact whose sphere lies inside the hand's own primitives: J can never be 0."""
     import yaml
 
@@ -405,5 +405,6 @@ def test_robots_check_fails_a_contact_buried_in_the_point_set(tmp_path):
     hand = HandModel(p)
     assert contact_windows(hand)[-1] < 0
     res = robot_check(hand, fk_samples=10, coverage_samples=500)
-    assert not res["ok"]
-    assert any("inside the point set's own spheres and ellipsoids" in f and "base_link" in f for f in res["failures"])
+    assert any("inside the point set's own spheres and ellipsoids" in w and "base_link" in w for w in res["warnings"])
+    assert not any("inside the point set's own" in f for f in res["failures"])
+    assert not robot_check(ok, fk_samples=10, coverage_samples=500)["warnings"]

@@ -68,7 +68,9 @@ def cmd_robots_check(args) -> int:
         logger.warning("%s", w)
     res = robot_check(hand, fk_samples=args.fk_samples, coverage_samples=args.coverage_samples,
                       progress=not args.no_progress)
-    res["warnings"] = warns
+    for w in res.get("warnings", []):
+        logger.warning("%s", w)
+    res["warnings"] = warns + res.get("warnings", [])
     res["seconds"] = time.time() - t0
 
     def f(v, fmt):
@@ -84,7 +86,7 @@ def cmd_robots_check(args) -> int:
         f"max_gap_m                  {res['max_gap_m']:.4f}",
         f"contact_max_reach_m        {f(ca, '.4f')} (how far a contact sphere reaches beyond its pad)",
         "contact_windows_mm         " + " ".join(f"{w * 1000:.2f}" for w in res.get("contact_windows_m", []))
-        + " (how far each contact sphere reaches beyond the point set itself; <= 0 fails)",
+        + " (how far each contact sphere reaches beyond the point set itself; <= 0 warns)",
         f"self_collision_at_init_m   {res['self_collision_at_init_m']:.4f}",
         f"point set                  {res['num_spheres']} spheres, {res['num_ellipsoids']} ellipsoids, "
         f"{res['num_contacts']} contact points",

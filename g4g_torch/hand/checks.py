@@ -513,8 +513,9 @@ def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int =
     Returns:
         dict with fk_max_error_m, reference_max_error_mm, reference_max_error_rad (None when
         the reference is absent), coverage, max_gap_m, self_collision_at_init,
-        contact_windows_m (:func:`contact_windows`; a contact at <= 0 fails), failures (list of
-        strings) and ok.
+        contact_windows_m (:func:`contact_windows`; a contact at <= 0 gets a warning: J cannot
+        vanish, which on LEAP's fitted config held better in simulation than contacts that can
+        be met, so it is no failure), warnings, failures (list of strings) and ok.
     """
     fk = fk_error(hand, n=fk_samples)
     cov = coverage(hand, n=coverage_samples, progress=progress, per_link=True)
@@ -561,9 +562,10 @@ def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int =
             fails.append("worst links: " + ", ".join(f"{r['link']} ({r['coverage']:.3f}, gap "
                                                     f"{r['max_gap_m'] * 1000:.1f} mm)" for r in worst)
                          + "; add the suggested primitives from the table, or refit with `g4g robots fit`")
+    out["warnings"] = []
     for c, w in zip(hand.config.contacts, out["contact_windows_m"]):
         if w <= 0:
-            fails.append(f"contact on {c.frame!r} (offset {list(c.offset)}, radius {c.radius}): its sphere lies "
+            out["warnings"].append(f"contact on {c.frame!r} (offset {list(c.offset)}, radius {c.radius}): its sphere lies "
                          f"{-w * 1000:.2f} mm inside the point set's own spheres and ellipsoids, so J cannot reach 0 "
                          "without the hand penetrating the object; move it towards the surface or raise its radius "
                          "(within 2 mm beyond the real surface), or refit with `g4g robots fit`")
