@@ -14,7 +14,7 @@ from g4g_torch.solver.options import RENAMED, as_options, option_keys, parse_opt
 #: the fields of the former flat GraspSolverCfg
 FLAT = ("method num_points T ibr_eps ibr_eps_prime eps_rotation eps_translation C_tol phi_tol rel_improvement W1 W2 "
         "rho0 rho_factor rho_max inner_iters inner_solver p1_inner_iters p1_min_outer p2_min_outer p2_starts "
-        "p1_memory p1_escape_points p1_escape_margin p1_rescue_scale screen_margin jitter_rotation "
+        "p1_escape_points p1_escape_margin p1_rescue_scale screen_margin jitter_rotation "
         "jitter_translation device dtype threads tune_malloc").split()
 
 
@@ -36,7 +36,7 @@ def test_defaults_are_those_of_the_flat_config():
             "eps_rotation": 0.01, "eps_translation": 0.005, "C_tol": 1e-5, "phi_tol": 1e-5,
             "rel_improvement": 1e-2, "W1": 100, "W2": 100, "rho0": 1.0, "rho_factor": 10.0, "rho_max": 1e8,
             "inner_iters": 30, "inner_solver": "batched", "p1_inner_iters": None, "p1_min_outer": 4,
-            "p2_min_outer": 4, "p2_starts": 4, "p1_memory": 1, "p1_escape_points": 32, "p1_escape_margin": 1e-4,
+            "p2_min_outer": 4, "p2_starts": 4, "p1_escape_points": 32, "p1_escape_margin": 1e-4,
             "p1_rescue_scale": 10.0, "screen_margin": 3e-3, "jitter_rotation": 0.2, "jitter_translation": 0.01,
             "device": "cpu", "dtype": "float32", "threads": 1, "tune_malloc": True}
     assert sorted(flat) == sorted(FLAT)
@@ -109,7 +109,7 @@ def test_solver_options_take_dotted_keys():
                                  p2=Player2Cfg(starts=8, eps_rotation=0.0))
     assert solver_cfg(as_options(cfg)) == cfg
     # a caller's own flags, dotted
-    assert solver_cfg({}, "--solver", **{"ibr.T": 3, "p1.memory": 2}).p1.memory == 2
+    assert solver_cfg({}, "--solver", **{"ibr.T": 3, "p2.starts": 2}).p2.starts == 2
     with pytest.raises(ValueError, match=re.escape("--solver ibr.T=4: 'ibr.T' is set by its own option here (to 3)")):
         solver_cfg({"ibr.T": 4}, "--solver", **{"ibr.T": 3})
 

@@ -43,8 +43,6 @@ def solver_cfg(args):
     kw = dict(method=args.method, device=args.device, num_points=args.points, threads=args.threads)
     if getattr(args, "p2_starts", None):
         kw["p2.starts"] = args.p2_starts
-    if getattr(args, "memory", None):
-        kw["p1.memory"] = args.memory
     if getattr(args, "rounds", None):
         kw["ibr.T"] = args.rounds
     return make(parse_options(getattr(args, "solver", None), "--solver"), "--solver", **kw)
@@ -63,7 +61,6 @@ def add_solver_args(p):
     p.add_argument("--device", default="cpu", help="cpu or cuda")
     p.add_argument("--points", type=int, default=512, help="object points per grasp")
     p.add_argument("--p2-starts", type=int, default=None, help="Player 2's start twists")
-    p.add_argument("--memory", type=int, default=None, help="past escapes Player 1 blocks at once")
     p.add_argument("--rounds", type=int, default=None, help="IBR rounds T (default 10)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=1,

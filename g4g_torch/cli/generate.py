@@ -24,8 +24,6 @@ def cmd_generate(args) -> int:
         solver["num_points"] = args.points
     if args.p2_starts:
         solver["p2.starts"] = args.p2_starts
-    if args.memory:
-        solver["p1.memory"] = args.memory
     if args.rounds:
         solver["ibr.T"] = args.rounds
     if args.threads is not None:
@@ -92,7 +90,6 @@ def register(subparsers):
     p.add_argument("--device", default="cpu", help="cpu or cuda")
     p.add_argument("--points", type=int, default=None, help="object points per grasp (default 512)")
     p.add_argument("--p2-starts", type=int, default=None, help="Player 2's start twists")
-    p.add_argument("--memory", type=int, default=None, help="past escapes Player 1 blocks at once")
     p.add_argument("--rounds", type=int, default=None, help="IBR rounds T (default 10)")
     p.add_argument("--solver", action="append", metavar="KEY=VALUE",
                    help="any other GraspSolverCfg field, dotted for a group's (ibr., al., p1., p2.), "

@@ -45,7 +45,6 @@ class IBRSettings:
     eps_prime: float = 1e-5  #: no-progress threshold on the change of delta
     cycle_cos: float = 0.9  #: cos(delta^t, delta^{t-2}) above this ...
     cycle_anti_cos: float = 0.0  #: ... and cos(delta^t, delta^{t-1}) below this: a cycle
-    memory: int = 1  #: Player 1 blocks the escapes of this many past rounds at once (the paper: 1)
 
 
 @dataclass
@@ -192,7 +191,6 @@ def ibr_stream(p1: Player1, p2: Player2, take: Callable[[int], Optional[GameBatc
                             omega=torch.zeros(C, D, dtype=dt, device=dev), points=torch.zeros(C, N, 3, dtype=dt, device=dev),
                             centre=torch.zeros(C, 3, dtype=dt, device=dev), keys=torch.full((C,), -1, dtype=torch.long, device=dev),
                             delta=torch.zeros(C, 6, dtype=dt, device=dev), delta_2=torch.zeros(C, 6, dtype=dt, device=dev),
-                            memory=torch.zeros(C, max(1, settings.memory), 6, dtype=dt, device=dev),
                             status=torch.full((C,), _FREE, dtype=torch.long, device=dev),
                             rounds=torch.zeros(C, dtype=torch.long, device=dev), best_omega=torch.zeros(C, D, dtype=dt, device=dev),
                             best_delta=torch.zeros(C, 6, dtype=dt, device=dev), best_key=torch.zeros(C, dtype=dt, device=dev),
@@ -208,7 +206,7 @@ def ibr_stream(p1: Player1, p2: Player2, take: Callable[[int], Optional[GameBatc
                     slot["omega"][s] = nb.omega0.detach()
                     slot["best_omega"][s] = nb.omega0.detach()
                     slot["points"][s], slot["centre"][s], slot["keys"][s] = nb.points, nb.centre, nb.keys
-                    for name in ("delta", "delta_2", "memory", "rounds", "best_round"):
+                    for name in ("delta", "delta_2", "rounds", "best_round"):
                         slot[name][s] = 0
                     slot["best_delta"][s] = float("nan")
                     slot["best_key"][s] = float("inf")
@@ -226,10 +224,9 @@ def ibr_stream(p1: Player1, p2: Player2, take: Callable[[int], Optional[GameBatc
         t0 = time.perf_counter()
         sub = state_cls(**{f.name: slot[f"state.{f.name}"][idx] for f in fields(state_cls)})
         omega_i, pts, cen = slot["omega"][idx], slot["points"][idx], slot["centre"][idx]
-        delta_i, delta2_i, mem_i = slot["delta"][idx], slot["delta_2"][idx], slot["memory"][idx]
+        delta_i, delta2_i = slot["delta"][idx], slot["delta_2"][idx]
         t = slot["rounds"][idx] + 1  # (b,) each game's own round
-        blocked = mem_i if settings.memory > 1 else delta_i
-        r1 = p1.solve(sub, omega_i, pts, cen, blocked)
+        r1 = p1.solve(sub, omega_i, pts, cen, delta_i)  # Player 1 blocks the last escape (the paper)
         slot["omega"][idx] = r1.omega
         trans, rot, q = sub.pose(r1.omega)
         with torch.no_grad():
@@ -266,7 +263,6 @@ def ibr_stream(p1: Player1, p2: Player2, take: Callable[[int], Optional[GameBatc
         slot["status"][idx] = st
         slot["delta_2"][idx] = delta_i
         slot["delta"][idx] = d_new
-        slot["memory"][idx] = torch.cat([d_new.unsqueeze(1), mem_i[:, :-1]], dim=1)
         n_conv += int((st == Status.CONVERGED).sum())
         n_cyc += int((st == Status.CYCLE).sum())
         stats = {

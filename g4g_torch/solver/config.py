@@ -90,7 +90,6 @@ class Player1Cfg:
     min_outer: int = 4  #: Player 1's outer steps before the relative-improvement stop applies (at
     #: rho = 1 the penalty is too small to move millimetre violations, so an earlier test would stop
     #: every sample at once; docs/departures.md, "The augmented Lagrangian's schedule")
-    memory: int = 1  #: past escapes Player 1 blocks at once (the paper: the last one)
     escape_points: Optional[int] = 32  #: Player 1's inner solves take each escape's min over
     #: the points closest to the hand at it (conservative; the violations stay exact); None: all
     escape_margin: float = 1e-4  #: Player 1's blocks penetrate the moved object by at least this (m),

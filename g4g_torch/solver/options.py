@@ -32,7 +32,7 @@ RENAMED = {
     "rel_improvement": "al.rel_improvement", "inner_iters": "al.inner_iters", "inner_solver": "al.inner_solver",
     "screen_margin": "al.screen_margin",
     "W1": "p1.W", "C_tol": "p1.C_tol", "p1_inner_iters": "p1.inner_iters", "p1_min_outer": "p1.min_outer",
-    "p1_memory": "p1.memory", "p1_escape_points": "p1.escape_points", "p1_escape_margin": "p1.escape_margin",
+    "p1_escape_points": "p1.escape_points", "p1_escape_margin": "p1.escape_margin",
     "p1_rescue_scale": "p1.rescue_scale",
     "W2": "p2.W", "phi_tol": "p2.phi_tol", "p2_min_outer": "p2.min_outer", "p2_starts": "p2.starts",
     "eps_rotation": "p2.eps_rotation", "eps_translation": "p2.eps_translation",

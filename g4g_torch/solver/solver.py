@@ -62,7 +62,7 @@ class GraspSolver:
 
     def _ibr_settings(self) -> IBRSettings:
         ibr = self.cfg.ibr
-        return IBRSettings(T=ibr.T, eps=ibr.eps, eps_prime=ibr.eps_prime, memory=self.cfg.p1.memory)
+        return IBRSettings(T=ibr.T, eps=ibr.eps, eps_prime=ibr.eps_prime)
 
     @property
     def dtype(self):
