@@ -11,8 +11,9 @@ From an MJCF or URDF file alone this derives a complete ``config.yaml`` (schema:
 - fingertip contact points (fingertips are the leaves of the kinematic tree) just inside the
   pad, the inner side of the distal link towards which the finger curls, with r' reaching
   :data:`CONTACT_REACH` beyond the pad, and a palm touch point :data:`PALM_DEPTH` below the
-  palm face where its sphere reaches furthest beyond the fitted primitives (distances to a
-  body's surface are to the union of its geoms);
+  palm face, nearest the fingertips among the places where its sphere reaches
+  :data:`PALM_WINDOW` beyond the fitted primitives (distances to a body's surface are to the
+  union of its geoms);
 - self-collision exclusions for nearby links whose primitives overlap at rest;
 - the palm frame, its approach axis (the palm normal, towards where the fingers curl), the
   palm point that initialisation sets in front of the object (the centre of the contacts'
@@ -55,6 +56,8 @@ MARGIN = 0.0006
 BULGE_TOL = 0.005
 #: palm touch point depth below the palm face (m)
 PALM_DEPTH = 0.005
+#: how far the palm touch point's sphere should reach beyond the fitted primitives (m)
+PALM_WINDOW = 0.001
 #: an MJCF capsule or sphere is covered exactly: spheres of its radius plus this margin along its
 #: segment, ellipsoids between them (m), ...
 ROUND_MARGIN = 0.0012
@@ -1160,10 +1163,12 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     face = sel[np.argmax(sel @ n_ax)]
     face = cen + n_ax * float((face - cen) @ n_ax)
     # the touch point PALM_DEPTH below a sample of the palm's face, its sphere reaching
-    # CONTACT_REACH beyond the real surface: of the samples near the centre line whose surface
-    # lies PALM_DEPTH above that point, the one where the sphere reaches furthest beyond the point
-    # set's own envelope (on a palm of capsule rows, the groove between two rows: above the rows
-    # the envelope stands 1.2 mm or more outside the real surface)
+    # CONTACT_REACH beyond the real surface, where that sphere reaches beyond the point set's own
+    # envelope (on a palm of capsule rows, a groove between two rows: above the rows the envelope
+    # stands 1.2 mm or more outside the real surface): of the samples near the centre line whose
+    # surface lies PALM_DEPTH above the point, the one nearest the fingertips' contacts at the
+    # init angles (across the face) among those that reach at least PALM_WINDOW beyond the
+    # envelope, else the one that reaches furthest
     prims = [Spheroid(np.asarray(x[1], dtype=np.float64), np.asarray(x[1], dtype=np.float64), float(x[2]))
              for x in spheres if x[0] == palm]
     prims += [Spheroid(np.asarray(x[1], dtype=np.float64), np.asarray(x[2], dtype=np.float64), float(x[3]))
@@ -1171,7 +1176,9 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     from g4g_torch.hand.envelope import _fibonacci
 
     ball = _fibonacci(400)
-    best = None
+    P_init = kin.poses(q_init)
+    tips_c = np.mean([to_body(palm, to_base(c[0], c[1], P_init), P_init) for c in contacts], axis=0)
+    cands = []  # (window, distance to the fingertips across the face, point, radius)
     top = sel[(sel - face) @ n_ax >= -0.004]  # the face's samples, grooves included
     for s_ in top[np.linspace(0, len(top) - 1, min(len(top), 160)).astype(int)] if len(top) else []:
         t_ = s_ - n_ax * PALM_DEPTH
@@ -1180,13 +1187,15 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
             continue  # another surface is nearer than the face above it
         r_ = _ceil(d_ + CONTACT_REACH, 5e-5)
         win = float(_outside_gap(t_ + r_ * ball, prims).max()) if prims else r_
-        key = (round(win, 4), -float(np.linalg.norm((t_ - cen) - ((t_ - cen) @ n_ax) * n_ax)))
-        if best is None or key > best[0]:
-            best = (key, t_, r_)
-    if best is None:  # no face sample qualifies: below the face's centre, as far as its surface allows
+        rel_ = t_ - tips_c
+        cands.append((win, float(np.linalg.norm(rel_ - (rel_ @ n_ax) * n_ax)), t_, r_))
+    if cands:
+        ok_ = [c_ for c_ in cands if c_[0] >= PALM_WINDOW]
+        _, _, touch, r_touch = min(ok_, key=lambda c_: c_[1]) if ok_ else max(cands, key=lambda c_: c_[0])
+    else:  # no face sample qualifies: below the face's centre, as far as its surface allows
         touch = face - n_ax * PALM_DEPTH
-        best = (None, touch, _ceil(surf_dist(palm, touch) + CONTACT_REACH, 5e-5))
-    contacts.append((palm, best[1], best[2], "palm touch point"))
+        r_touch = _ceil(surf_dist(palm, touch) + CONTACT_REACH, 5e-5)
+    contacts.append((palm, touch, r_touch, "palm touch point"))
 
     # --- the palm point that initialisation sets in front of the object: the centre of the
     # contacts' bounding box at the init angles (as the official code centres its hand), moved
