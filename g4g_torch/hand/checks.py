@@ -513,9 +513,10 @@ def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int =
     Returns:
         dict with fk_max_error_m, reference_max_error_mm, reference_max_error_rad (None when
         the reference is absent), coverage, max_gap_m, self_collision_at_init,
-        contact_windows_m (:func:`contact_windows`; a contact at <= 0 gets a warning: J cannot
-        vanish, which on LEAP's fitted config held better in simulation than contacts that can
-        be met, so it is no failure), warnings, failures (list of strings) and ok.
+        contact_windows_m (:func:`contact_windows`; a contact at <= 0 gets a warning, not a
+        failure: J cannot vanish, but LEAP's fitted config held as often in simulation with its
+        fingertips buried as with contacts that can be met), warnings, failures (list of
+        strings) and ok.
     """
     fk = fk_error(hand, n=fk_samples)
     cov = coverage(hand, n=coverage_samples, progress=progress, per_link=True)
