@@ -343,7 +343,7 @@ def test_solver_cfg_accepts_every_field_at_its_default():
     from g4g_torch.solver.options import as_options, option_keys, parse_options, solver_cfg
 
     ref = as_options(GraspSolverCfg())
-    assert len(ref) == len(option_keys()) == 32
+    assert len(ref) == len(option_keys()) == 31
     for key, value in ref.items():
         item = f"{key}={json.dumps(value)}"
         assert as_options(solver_cfg(parse_options([item], "--solver")))[key] == value, item
