@@ -16,7 +16,7 @@ import torch
 import trimesh
 
 from g4g_torch.hand.fk import FusedFK
-from g4g_torch.hand.geometry import geom_mesh, union_surface_distance
+from g4g_torch.hand.geometry import fibonacci_sphere, geom_mesh, union_surface_distance
 from g4g_torch.hand.model import HandModel
 from g4g_torch.hand.kinematics import build_kinematic_tree, default_base, load_mj_model
 from g4g_torch.hand.registry import reference_dir
@@ -485,25 +485,24 @@ def reference_errors(hand: HandModel, ref_root: Optional[Path] = None, n: int = 
 def contact_windows(hand: HandModel, directions: int = 2000) -> List[float]:
     """Per contact, how far its sphere reaches beyond the point set's own envelope (m).
 
-    The largest clearance ``psi`` of the hand's spheres and ellipsoids over the surface of the
-    contact sphere (centre p'_k, radius r'_k), at the init angles. Positive: an object point
-    can lie within r'_k of the contact (J_k = 0) while the envelope stays clear of it. Zero or
-    negative: the contact sphere lies inside the envelope, so J_k > 0 unless the hand
-    penetrates the object, and Player 1 trades the two against each other in every solve.
+    The largest distance outside the hand's spheres and ellipsoids over the surface of the
+    contact sphere (centre p'_k, radius r'_k), at the init angles; negative: the whole sphere
+    is inside by that much (ellipsoids: ``(|p - f0| + |p - f1|) / 2 - A`` scaled by ``A / b``,
+    the distance at the equator). Positive: an object point can lie within r'_k of the contact
+    (J_k = 0) while the envelope stays clear of it. Zero or negative: the contact sphere lies
+    inside the envelope, so J_k > 0 unless the hand penetrates the object, and Player 1 trades
+    the two against each other in every solve.
     """
-    from g4g_torch.game import energies as E
-    from g4g_torch.hand.envelope import _fibonacci
+    from g4g_torch.hand.fit import Spheroid, _outside_gap
 
     h = HandModel(hand.config, dtype=torch.float64)
     with torch.no_grad():
         ps = h(torch.zeros(1, 3, dtype=torch.float64), torch.eye(3, dtype=torch.float64)[None], h.q_init[None])
-        u = torch.as_tensor(_fibonacci(int(directions)), dtype=torch.float64)
-        out = []
-        for k in range(h.Kc):
-            pts = ps.contacts[0, k] + h.contact_radii[k] * u  # (M, 3) on the contact sphere
-            v = E.psi(ps.spheres, h.sphere_radii, ps.foci, h.ellipsoid_radii, pts[None])
-            out.append(float(v.reshape(1, -1, len(u)).amin(1).max()))
-    return out
+    prims = [Spheroid(c, c, float(r)) for c, r in zip(ps.spheres[0].numpy(), h.sphere_radii.numpy())]
+    prims += [Spheroid(f[0], f[1], float(b)) for f, b in zip(ps.foci[0].numpy(), h.ellipsoid_radii.numpy())]
+    u = fibonacci_sphere(int(directions))
+    contacts, radii = ps.contacts[0].numpy(), h.contact_radii.numpy()
+    return [float(_outside_gap(contacts[k] + float(radii[k]) * u, prims).max()) for k in range(h.Kc)]
 
 
 def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int = 20000,

@@ -39,7 +39,7 @@ import numpy as np
 import torch
 
 from g4g_torch.hand.checks import collision_geoms, random_configurations
-from g4g_torch.hand.geometry import geom_mesh
+from g4g_torch.hand.geometry import fibonacci_sphere, geom_mesh
 from g4g_torch.hand.model import HandModel
 
 __all__ = ["EnvelopeThresholds", "ContactReach", "PalmPoint", "LinkEnvelope", "EnvelopeReport",
@@ -124,7 +124,6 @@ class CollisionGeometry:
         return p
 
 
-
 def _kinematics(hand: HandModel, q: np.ndarray):
     m = hand.config.mj_model
     d = mujoco.MjData(m)
@@ -178,14 +177,6 @@ def _surface_samples(hand: HandModel, geo: CollisionGeometry, n: int, seed: int)
 
 def _cdist(p: torch.Tensor, c: np.ndarray) -> np.ndarray:
     return torch.cdist(p, torch.as_tensor(c, dtype=torch.float64), compute_mode="donot_use_mm_for_euclid_dist").numpy()
-
-
-def _fibonacci(n: int) -> np.ndarray:
-    i = np.arange(n) + 0.5
-    z = 1 - 2 * i / n
-    r = np.sqrt(1 - z * z)
-    phi = math.pi * (1 + 5 ** 0.5) * i
-    return np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)
 
 
 def _frame_from_axis(u: np.ndarray) -> np.ndarray:
@@ -252,7 +243,7 @@ class _PointSet:
         pts, nrm, w, idx = [], [], [], []
         for k, (c, r) in enumerate(zip(self.centres, self.radii)):
             n = min(max_per, max(32, int(per_m2 * 4 * math.pi * r * r)))
-            u = _fibonacci(n)
+            u = fibonacci_sphere(n)
             pts.append(c + r * u)
             nrm.append(u)
             w.append(np.full(n, 4 * math.pi * r * r / n))
@@ -266,7 +257,7 @@ class _PointSet:
             R = _frame_from_axis((f1 - f0) / max(2 * c, 1e-12))
             area = 4 * math.pi * ((A * A * bl * bl * 2 + bl ** 4) / 3) ** 0.5  # Knud Thomsen-like estimate
             n = min(max_per, max(64, int(per_m2 * area)))
-            u = _fibonacci(n)
+            u = fibonacci_sphere(n)
             M = np.array([A, bl, bl])
             local = u * M
             jac = A * bl * bl * np.linalg.norm(u / M, axis=1)  # area element of the map
@@ -291,7 +282,7 @@ def ball_reach(geo: CollisionGeometry, p: np.ndarray, r: float, directions: int 
         d = geo.sdf_each(p + r * u)
         return (d if geoms is None else d[:, list(geoms)]).min(1)
 
-    u = _fibonacci(directions)
+    u = fibonacci_sphere(directions)
     v = val(u)
     rng = np.random.default_rng(0)
     step = 2.0 / math.sqrt(directions)

@@ -739,7 +739,7 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
     """
     import mujoco
     from g4g_torch.hand.config import load_hand_config
-    from g4g_torch.hand.geometry import union_surface_distance
+    from g4g_torch.hand.geometry import fibonacci_sphere, union_surface_distance
     from g4g_torch.hand.kinematics import ModelError, build_kinematic_tree, load_mj_model
     from g4g_torch.util.files import atomic_text
 
@@ -1173,9 +1173,7 @@ def fit_hand(model_path, out, *, base: Optional[str] = None, name: Optional[str]
              for x in spheres if x[0] == palm]
     prims += [Spheroid(np.asarray(x[1], dtype=np.float64), np.asarray(x[2], dtype=np.float64), float(x[3]))
               for x in ellipsoids if x[0] == palm]
-    from g4g_torch.hand.envelope import _fibonacci
-
-    ball = _fibonacci(400)
+    ball = fibonacci_sphere(400)
     P_init = kin.poses(q_init)
     tips_c = np.mean([to_body(palm, to_base(c[0], c[1], P_init), P_init) for c in contacts], axis=0)
     cands = []  # (window, distance to the fingertips across the face, point, radius)

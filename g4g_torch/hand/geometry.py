@@ -7,7 +7,7 @@ from typing import Optional, Sequence, Tuple
 import mujoco
 import trimesh
 
-__all__ = ["geom_mesh", "union_surface_distance"]
+__all__ = ["geom_mesh", "union_surface_distance", "fibonacci_sphere"]
 
 
 def geom_mesh(m: mujoco.MjModel, g: int) -> Optional[trimesh.Trimesh]:
@@ -58,3 +58,16 @@ def union_surface_distance(meshes: Sequence[trimesh.Trimesh], p) -> Tuple[float,
             except Exception:  # pragma: no cover - ray queries unavailable
                 pass
     return (deepest if inside else nearest), inside
+
+
+def fibonacci_sphere(n: int):
+    """(n, 3) unit vectors spread evenly over the sphere (a Fibonacci lattice)."""
+    import math
+
+    import numpy as np
+
+    i = np.arange(n) + 0.5
+    z = 1 - 2 * i / n
+    r = np.sqrt(1 - z * z)
+    phi = math.pi * (1 + 5 ** 0.5) * i
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)
