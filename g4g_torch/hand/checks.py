@@ -562,13 +562,12 @@ def robot_check(hand: HandModel, fk_samples: int = 1000, coverage_samples: int =
             fails.append("worst links: " + ", ".join(f"{r['link']} ({r['coverage']:.3f}, gap "
                                                     f"{r['max_gap_m'] * 1000:.1f} mm)" for r in worst)
                          + "; add the suggested primitives from the table, or refit with `g4g robots fit`")
-    out["warnings"] = []
-    for c, w in zip(hand.config.contacts, out["contact_windows_m"]):
-        if w <= 0:
-            out["warnings"].append(f"contact on {c.frame!r} (offset {list(c.offset)}, radius {c.radius}): its sphere lies "
-                         f"{-w * 1000:.2f} mm inside the point set's own spheres and ellipsoids, so J cannot reach 0 "
-                         "without the hand penetrating the object; move it towards the surface or raise its radius "
-                         "(within 2 mm beyond the real surface), or refit with `g4g robots fit`")
+    out["warnings"] = [
+        f"contact on {c.frame!r} (offset {list(c.offset)}, radius {c.radius}): its sphere lies {-w * 1000:.2f} mm "
+        "inside the point set's own spheres and ellipsoids, so J cannot reach 0 without the hand penetrating the "
+        "object; move it towards the surface or raise its radius (within 2 mm beyond the real surface), or refit "
+        "with `g4g robots fit`"
+        for c, w in zip(hand.config.contacts, out["contact_windows_m"]) if w <= 0]
     out["failures"] = fails
     out["ok"] = not fails
     return out

@@ -1,10 +1,13 @@
-"""A MuJoCo geom's surface as a triangle mesh, and a point's distance to the surface of a union of
-such meshes: what the checks, the point-set fitter and the envelope measure share."""
+"""What the checks, the point-set fitter and the envelope measure share: a MuJoCo geom's surface
+as a triangle mesh, a point's distance to the surface of a union of such meshes, and evenly
+spread directions on the sphere."""
 from __future__ import annotations
 
+import math
 from typing import Optional, Sequence, Tuple
 
 import mujoco
+import numpy as np
 import trimesh
 
 __all__ = ["geom_mesh", "union_surface_distance", "fibonacci_sphere"]
@@ -43,8 +46,6 @@ def union_surface_distance(meshes: Sequence[trimesh.Trimesh], p) -> Tuple[float,
     that surface is this mesh's), since a face of one geom that lies inside another is no surface
     of the union. Meshes that are not watertight count as surfaces only. ``inf`` without meshes.
     """
-    import numpy as np
-
     q = np.asarray(p, dtype=np.float64).reshape(1, 3)
     nearest, deepest, inside = float("inf"), 0.0, False
     for tm in meshes:
@@ -60,12 +61,8 @@ def union_surface_distance(meshes: Sequence[trimesh.Trimesh], p) -> Tuple[float,
     return (deepest if inside else nearest), inside
 
 
-def fibonacci_sphere(n: int):
+def fibonacci_sphere(n: int) -> np.ndarray:
     """(n, 3) unit vectors spread evenly over the sphere (a Fibonacci lattice)."""
-    import math
-
-    import numpy as np
-
     i = np.arange(n) + 0.5
     z = 1 - 2 * i / n
     r = np.sqrt(1 - z * z)
